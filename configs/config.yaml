@@ -1,0 +1,28 @@
+# locoplan scenario: robot, terrain, gait, planner, controller.  Override any key from the
+# command line, Hydra-style:  locoplan plan terrain=flat seed=3 gait.velocity=0.2
+defaults:
+  - robot: hyq
+  - terrain: flat
+  - gait: crawl
+  - planner: nominal
+  - controller: wbc
+  - _self_
+
+seed: 0                 # trial seed: initial-state perturbation, terrain jitter, CMA-ES
+
+sim:
+  dt: 0.001             # [s] MuJoCo time step (1 kHz)
+  max_time: 60.0        # [s] a trial that has not reached the goal by then ends as "timeout"
+  settle_time: 0.5      # [s] standing still on the nominal posture before the first step
+  init_pos_noise: 0.01  # [m] std of the initial base x/y perturbation (our choice)
+  init_rot_noise: 0.02  # [rad] std of the initial roll/pitch/yaw perturbation (our choice)
+  fall_height: 0.30     # [m] trunk below this height above the ground under it: fell (our choice)
+  fall_angle: 0.6       # [rad] |roll| or |pitch| beyond this: fell (our choice)
+
+# Terrain cost map (paper.md section 5); the planner reads it through the terrain's CostMap.
+costmap:
+  window: 0.12          # [m] height-deviation window (authors' value)
+  weights: {height_deviation: 1.0, slope: 1.0, curvature: 1.0}   # our choice
+  height_deviation: {flat: 0.01, max: 0.06}   # [m] log-barrier f_flat, f_max (authors' values)
+  slope: {flat: 0.1, max: 1.22}               # [rad] f_max = 70 deg (paper); f_flat our choice
+  curvature: {flat: 0.5, max: 5.0}            # [1/m] our choice

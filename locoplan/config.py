@@ -1,0 +1,111 @@
+"""Compose a scenario config from ``configs/`` with Hydra overrides.
+
+The only module that imports hydra. Returns a read-only ``DictConfig`` (struct mode: reading or
+writing an unknown key raises). Every failure (unknown group option, unknown key, a value of the
+wrong type) becomes a :class:`~locoplan.errors.ConfigError` naming the override.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+from locoplan.errors import ConfigError
+from locoplan.paths import configs_dir
+
+GROUPS = ("robot", "terrain", "gait", "planner", "controller")
+
+
+def _group_names() -> set[str]:
+    root = configs_dir()
+    return {p.name for p in root.iterdir() if p.is_dir()}
+
+
+def _compose_raw(overrides: Sequence[str]) -> DictConfig:
+    from hydra import compose, initialize_config_dir
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    try:
+        with initialize_config_dir(config_dir=str(configs_dir()), version_base=None):
+            return compose(config_name="config", overrides=list(overrides))
+    except (HydraException, OmegaConfBaseException) as exc:
+        msg = " ".join(str(exc).split())
+        bad = _guess_offender(overrides, msg)
+        raise ConfigError(bad, msg) from None
+
+
+def _guess_offender(overrides: Sequence[str], msg: str) -> str:
+    for o in overrides:
+        key = o.split("=", 1)[0].lstrip("+~")
+        if key and (f"'{key}'" in msg or key in msg):
+            return f"override '{o}'"
+    return "overrides " + " ".join(overrides) if overrides else "config"
+
+
+def _kind(v: Any) -> str:
+    if isinstance(v, bool):
+        return "bool"
+    if isinstance(v, (int, float)):
+        return "number"
+    if isinstance(v, str):
+        return "string"
+    if isinstance(v, (list, tuple, ListConfig)):
+        return "list"
+    if isinstance(v, (dict, DictConfig)):
+        return "mapping"
+    return "null" if v is None else type(v).__name__
+
+
+def compose_config(overrides: Sequence[str] = ()) -> DictConfig:
+    """Compose ``configs/config.yaml`` with Hydra overrides such as ``terrain=flat seed=3``.
+
+    Values keep the type of their default: ``gait.velocity=fast`` is rejected because the default
+    is a number. The result is read-only.
+    """
+    overrides = [str(o) for o in overrides]
+    for o in overrides:
+        if "=" not in o:
+            raise ConfigError(f"override '{o}'", "expected key=value (e.g. terrain=flat seed=3)")
+    groups = _group_names()
+    group_ov = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") in groups]
+    value_ov = [o for o in overrides if o not in group_ov]
+    base = _compose_raw(group_ov)
+    cfg = _compose_raw(overrides)
+    for o in value_ov:
+        key = o.split("=", 1)[0].lstrip("+~")
+        old = OmegaConf.select(base, key, default=None)
+        new = OmegaConf.select(cfg, key, default=None)
+        if old is None or o.startswith(("+", "~")):
+            continue
+        ko, kn = _kind(old), _kind(new)
+        if ko != kn and not (ko == "number" and kn == "null"):
+            raise ConfigError(f"override '{o}'", f"expected a {ko} like the default {old!r}")
+    OmegaConf.resolve(cfg)
+    OmegaConf.set_readonly(cfg, True)
+    OmegaConf.set_struct(cfg, True)
+    return cfg
+
+
+def with_values(cfg: DictConfig, **dotted: Any) -> DictConfig:
+    """A read-only copy of ``cfg`` with some dotted keys replaced (keys must exist)."""
+    out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    OmegaConf.set_struct(out, True)
+    for k, v in dotted.items():
+        OmegaConf.update(out, k, v, merge=False)
+    OmegaConf.set_readonly(out, True)
+    return out
+
+
+def to_yaml(cfg: DictConfig) -> str:
+    return OmegaConf.to_yaml(cfg, resolve=True)
+
+
+def load_yaml(path: str) -> DictConfig:
+    """Read a resolved config written by :func:`to_yaml` (read-only)."""
+    cfg = OmegaConf.load(path)
+    OmegaConf.set_readonly(cfg, True)
+    OmegaConf.set_struct(cfg, True)
+    return cfg
