@@ -1,0 +1,17 @@
+# Whole-body controller (the seed's equation 7): feed-forward torques from QP contact forces plus
+# joint PD. Gains are T-RO's where published (paper.md section 7), otherwise our choice.
+name: wbc
+rate: 250.0              # [Hz] controller rate (T-RO: 250 Hz); torques held between ticks
+friction: 0.7            # mu of the linearized friction cones (T-RO: 0.7)
+fz_min: 10.0             # [N] minimum normal force of a stance foot (our choice)
+fz_max: 800.0            # [N] maximum normal force of a stance foot (our choice)
+force_reg: 1.0e-4        # W: force regularization weight (our choice)
+load_ramp: 0.06          # [s] a foot is unloaded/loaded over this time around lift-off/touch-down
+kp_pos: [2000.0, 2000.0, 4000.0]  # [N/m] CoM position gains x y z (T-RO: 2000; z our choice)
+kd_pos: [400.0, 400.0, 600.0]     # [N s/m] (T-RO: 400; z our choice)
+kp_rot: [1000.0, 1000.0, 1000.0]  # [N m/rad] trunk orientation (T-RO: 1000)
+kd_rot: [200.0, 200.0, 200.0]     # [N m s/rad] (T-RO: 200)
+kp_swing: 2000.0         # [N/m] Cartesian swing-foot stiffness (T-RO: 2000)
+kd_swing: 20.0           # [N s/m] (T-RO: 20)
+kp_joint: 100.0          # [N m/rad] low-gain joint PD (our choice)
+kd_joint: 5.0            # [N m s/rad] (our choice)

@@ -1,0 +1,14 @@
+# HyQ (paper.md section 9). The kinematics and inertias live in locoplan/robot/hyq.xml.
+name: hyq
+xml: hyq                 # locoplan/robot/<xml>.xml, or a path to an MJCF file
+trunk_body: trunk        # the floating-base body
+legs: [lf, rf, lh, rh]   # leg prefixes: joints <leg>_haa_joint, <leg>_hfe_joint, <leg>_kfe_joint
+foot_site: "{leg}_foot"  # site (and geom) at each foot centre
+foot_radius: 0.02175     # [m]
+torque_limit: 150.0      # [N m] per joint
+# Nominal posture (paper.md section 9): [rad]
+nominal_q:
+  lf: [-0.2, 0.75, -1.5]
+  rf: [-0.2, 0.75, -1.5]
+  lh: [-0.2, -0.75, 1.5]
+  rh: [-0.2, -0.75, 1.5]

@@ -1,0 +1,115 @@
+"""Support polygons: ordering, edge lines, shrinking by a margin, intersection, plane fit.
+
+Polygons are (n, 2) arrays of counter-clockwise vertices [m]. Edge lines are (n, 3) arrays
+l = (a, b, c) with (a, b) the unit inward normal, so that l . [p; 1] >= 0 inside (paper.md
+section 4: l(F)^T [p; 1] > 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+def ccw(points: NDArray) -> NDArray:
+    """Order 2-D points counter-clockwise around their centroid (convex position assumed)."""
+    pts = np.asarray(points, dtype=float)[:, :2]
+    c = pts.mean(axis=0)
+    ang = np.arctan2(pts[:, 1] - c[1], pts[:, 0] - c[0])
+    return pts[np.argsort(ang)]
+
+
+def edge_lines(poly: NDArray) -> NDArray:
+    """(n, 3) normalized edge lines of a ccw polygon; positive inside."""
+    p = np.asarray(poly, dtype=float)
+    q = np.roll(p, -1, axis=0)
+    d = q - p
+    n = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    n /= np.linalg.norm(n, axis=1, keepdims=True) + 1e-12
+    c = -(n * p).sum(axis=1)
+    return np.concatenate([n, c[:, None]], axis=1)
+
+
+def signed_distance(lines: NDArray, pts: NDArray) -> NDArray:
+    """Smallest edge distance [m] of points (..., 2) to a polygon given by its lines (n, 3).
+
+    Positive inside, negative outside (by the most violated edge).
+    """
+    pts = np.asarray(pts, dtype=float)
+    d = pts[..., None, 0] * lines[:, 0] + pts[..., None, 1] * lines[:, 1] + lines[:, 2]
+    return d.min(axis=-1)
+
+
+def clip(subject: NDArray, clipper: NDArray) -> NDArray:
+    """Intersection of two convex ccw polygons (Sutherland-Hodgman); (k, 2), maybe empty."""
+    out = np.asarray(subject, dtype=float)
+    for line in edge_lines(clipper):
+        out = _clip_halfplane(out, line)
+    return out
+
+
+def shrink(poly: NDArray, margin: float) -> NDArray:
+    """The convex polygon with every edge moved inward by margin [m] (empty if it vanishes)."""
+    out = np.asarray(poly, dtype=float)
+    for line in edge_lines(poly) - np.array([0.0, 0.0, margin]):
+        out = _clip_halfplane(out, line)
+    return out
+
+
+def _clip_halfplane(poly: NDArray, line: NDArray) -> NDArray:
+    a, b, c = line
+    if len(poly) == 0:
+        return poly
+    res = []
+    s = poly[-1]
+    ds = a * s[0] + b * s[1] + c
+    for e in poly:
+        de = a * e[0] + b * e[1] + c
+        if de >= 0:
+            if ds < 0:
+                res.append(s + (e - s) * ds / (ds - de))
+            res.append(e)
+        elif ds >= 0:
+            res.append(s + (e - s) * ds / (ds - de))
+        s, ds = e, de
+    return np.array(res).reshape(-1, 2)
+
+
+def centroid(poly: NDArray) -> NDArray:
+    """Area centroid [m] of a polygon (vertex mean if degenerate)."""
+    p = np.asarray(poly, dtype=float)
+    if len(p) < 3:
+        return p.mean(axis=0)
+    x, y = p[:, 0], p[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cr = x * yn - xn * y
+    area = cr.sum() / 2
+    if abs(area) < 1e-12:
+        return p.mean(axis=0)
+    return np.array([((x + xn) * cr).sum(), ((y + yn) * cr).sum()]) / (6 * area)
+
+
+def project_inside(poly: NDArray, pt: NDArray) -> NDArray:
+    """The point of a convex polygon nearest to pt (pt itself if inside)."""
+    pt = np.asarray(pt, dtype=float)
+    lines = edge_lines(poly)
+    if signed_distance(lines, pt) >= 0:
+        return pt
+    best, bd = None, np.inf
+    p = np.asarray(poly, dtype=float)
+    for a, b in zip(p, np.roll(p, -1, axis=0)):
+        d = b - a
+        s = np.clip(np.dot(pt - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
+        q = a + s * d
+        dist = np.linalg.norm(pt - q)
+        if dist < bd:
+            best, bd = q, dist
+    return best
+
+
+def fit_plane(points: NDArray) -> tuple[NDArray, float]:
+    """Least-squares plane z = a x + b y + c through (n, 3) points; returns ((a, b), c)."""
+    P = np.asarray(points, dtype=float)
+    A = np.c_[P[:, 0], P[:, 1], np.ones(len(P))]
+    sol, *_ = np.linalg.lstsq(A, P[:, 2], rcond=None)
+    return sol[:2], float(sol[2])

@@ -1,0 +1,179 @@
+"""The robot as both engines see it: one MJCF read by MuJoCo and by Pinocchio.
+
+RobotModel is immutable: the MuJoCo model, the Pinocchio model, the joint and actuator indices
+of each leg (mapped by name, never by index), the nominal posture and what the planner needs
+from it (nominal feet in the base frame, CoM height, mass, centroidal inertia).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from locoplan.errors import ConfigError
+from locoplan.paths import robot_xml
+
+
+@dataclass(frozen=True)
+class LegIndex:
+    """Indices of one leg's three joints in MuJoCo's qpos, qvel and ctrl vectors."""
+
+    name: str
+    qpos: NDArray  # (3,) int
+    qvel: NDArray  # (3,) int
+    ctrl: NDArray  # (3,) int
+    site: int      # foot site id
+    geom: int      # foot geom id
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """Kinematic and inertial facts of the robot at its nominal posture.
+
+    nominal_feet: leg -> (3,) foot centre in the base (trunk) frame [m] at the nominal posture;
+    base_height [m]: trunk origin above the ground (foot soles) when standing nominally;
+    com_offset (3,) [m]: whole-body CoM in the base frame at the nominal posture;
+    mass [kg]; inertia (3, 3) [kg m^2]: centroidal inertia at the nominal posture (Pinocchio).
+    """
+
+    name: str
+    xml_path: Path
+    legs: tuple[str, ...]
+    leg_index: dict[str, LegIndex]
+    trunk_body: int
+    nominal_q: dict[str, NDArray]
+    nominal_feet: dict[str, NDArray]
+    foot_radius: float
+    base_height: float
+    com_offset: NDArray
+    mass: float
+    inertia: NDArray
+    torque_limit: float
+    joint_range: NDArray  # (12, 2) [rad], leg-major in self.legs order
+
+    @property
+    def com_height(self) -> float:
+        """[m] CoM height above the foot soles at the nominal posture (pendulum length h)."""
+        return float(self.base_height + self.com_offset[2])
+
+    def mj_model(self) -> mujoco.MjModel:
+        return mujoco.MjModel.from_xml_path(str(self.xml_path))
+
+    def nominal_qpos(
+        self, m: mujoco.MjModel, base_pos: NDArray, base_quat: NDArray | None = None
+    ) -> NDArray:
+        """A MuJoCo qpos of model m: base at base_pos [m], legs at the nominal posture."""
+        q = m.qpos0.copy()
+        q[0:3] = base_pos
+        q[3:7] = [1, 0, 0, 0] if base_quat is None else base_quat
+        for leg in self.legs:
+            q[self.leg_index[leg].qpos] = self.nominal_q[leg]
+        return q
+
+
+def resolve_xml(xml: str) -> Path:
+    p = Path(xml)
+    if p.suffix == ".xml" or "/" in xml:
+        if not p.is_file():
+            raise ConfigError(f"robot.xml '{xml}'", "expected an existing MJCF file")
+        return p.resolve()
+    p = robot_xml(xml)
+    if not p.is_file():
+        raise ConfigError(f"robot.xml '{xml}'", f"expected a robot shipped in {p.parent}")
+    return p
+
+
+def load_robot(cfg) -> RobotModel:
+    """Build a RobotModel from the ``robot`` config group."""
+    import pinocchio as pin
+
+    path = resolve_xml(str(cfg.xml))
+    m = mujoco.MjModel.from_xml_path(str(path))
+    legs = tuple(str(leg) for leg in cfg.legs)
+    idx: dict[str, LegIndex] = {}
+    for leg in legs:
+        jids = []
+        for j in ("haa", "hfe", "kfe"):
+            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_{j}_joint")
+            if jid < 0:
+                raise ConfigError(f"robot '{cfg.name}'", f"expected joint {leg}_{j}_joint")
+            jids.append(jid)
+        acts = []
+        for jid in jids:
+            a = [i for i in range(m.nu) if m.actuator_trnid[i, 0] == jid]
+            if not a:
+                raise ConfigError(f"robot '{cfg.name}'", f"no actuator on joint {m.joint(jid).name}")
+            acts.append(a[0])
+        site_name = str(cfg.foot_site).format(leg=leg)
+        sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site_name)
+        gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, site_name)
+        if sid < 0 or gid < 0:
+            raise ConfigError(f"robot '{cfg.name}'", f"expected a site and a geom '{site_name}'")
+        idx[leg] = LegIndex(
+            leg,
+            np.array([m.jnt_qposadr[j] for j in jids]),
+            np.array([m.jnt_dofadr[j] for j in jids]),
+            np.array(acts),
+            sid,
+            gid,
+        )
+    trunk = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, str(cfg.trunk_body))
+    nominal_q = {leg: np.array(cfg.nominal_q[leg], dtype=float) for leg in legs}
+
+    d = mujoco.MjData(m)
+    d.qpos[:] = m.qpos0
+    d.qpos[0:7] = [0, 0, 0, 1, 0, 0, 0]
+    for leg in legs:
+        d.qpos[idx[leg].qpos] = nominal_q[leg]
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    feet = {leg: d.site_xpos[idx[leg].site].copy() for leg in legs}
+    foot_r = float(cfg.foot_radius)
+    base_height = float(-np.mean([f[2] for f in feet.values()]) + foot_r)
+    com = d.subtree_com[trunk].copy()
+
+    pm = pin.buildModelFromMJCF(str(path))
+    pd = pm.createData()
+    q = _mj_to_pin_q(m, pm, d.qpos)
+    pin.ccrba(pm, pd, q, np.zeros(pm.nv))
+    inertia = np.array(pd.Ig.inertia)
+    rng = np.concatenate([m.jnt_range[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT,
+                                                         f"{leg}_{j}_joint")]]
+                          for leg in legs for j in ("haa", "hfe", "kfe")])
+    model = RobotModel(
+        name=str(cfg.name),
+        xml_path=path,
+        legs=legs,
+        leg_index=idx,
+        trunk_body=trunk,
+        nominal_q=nominal_q,
+        nominal_feet=feet,
+        foot_radius=foot_r,
+        base_height=base_height,
+        com_offset=com,
+        mass=float(m.body_mass.sum()),
+        inertia=inertia,
+        torque_limit=float(cfg.torque_limit),
+        joint_range=rng,
+    )
+    return model
+
+
+def _mj_to_pin_q(m: mujoco.MjModel, pm, qpos: NDArray) -> NDArray:
+    """MuJoCo qpos -> Pinocchio q, joints mapped by name (free joint quaternion wxyz -> xyzw)."""
+    q = np.zeros(pm.nq)
+    for jid in range(1, pm.njoints):
+        name = pm.names[jid]
+        mj = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+        a, iq = m.jnt_qposadr[mj], pm.joints[jid].idx_q
+        if m.jnt_type[mj] == mujoco.mjtJoint.mjJNT_FREE:
+            q[iq:iq + 3] = qpos[a:a + 3]
+            w, x, y, z = qpos[a + 3:a + 7]
+            q[iq + 3:iq + 7] = [x, y, z, w]
+        else:
+            q[iq] = qpos[a]
+    return q
