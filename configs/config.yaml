@@ -13,7 +13,7 @@ seed: 0                 # trial seed: initial-state perturbation, terrain jitter
 sim:
   dt: 0.001             # [s] MuJoCo time step (1 kHz)
   max_time: 60.0        # [s] a trial that has not reached the goal by then ends as "timeout"
-  settle_time: 0.5      # [s] standing still on the nominal posture before the first step
+  settle_time: 1.0      # [s] standing, shifting the CoM into the first support, before the first step
   init_pos_noise: 0.01  # [m] std of the initial base x/y perturbation (our choice)
   init_rot_noise: 0.02  # [rad] std of the initial roll/pitch/yaw perturbation (our choice)
   fall_height: 0.30     # [m] trunk below this height above the ground under it: fell (our choice)

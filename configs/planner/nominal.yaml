@@ -4,3 +4,4 @@
 name: nominal
 horizon: 6             # phases planned ahead (one cycle)
 stability_margin: 0.1  # [m] r: the CoP keeps this far inside the support polygon (T-RO's 0.1 m)
+cop_weight: 0.3      # weight of "CoP near the safe point" against "DCM on target" (our choice)

@@ -72,7 +72,15 @@ def _clip_halfplane(poly: NDArray, line: NDArray) -> NDArray:
         elif ds >= 0:
             res.append(s + (e - s) * ds / (ds - de))
         s, ds = e, de
-    return np.array(res).reshape(-1, 2)
+    return _dedupe(np.array(res).reshape(-1, 2))
+
+
+def _dedupe(poly: NDArray, tol: float = 1e-9) -> NDArray:
+    """Drop vertices that repeat their predecessor (cyclically)."""
+    if len(poly) < 2:
+        return poly
+    keep = np.linalg.norm(poly - np.roll(poly, 1, axis=0), axis=1) > tol
+    return poly[keep]
 
 
 def centroid(poly: NDArray) -> NDArray:
@@ -113,3 +121,13 @@ def fit_plane(points: NDArray) -> tuple[NDArray, float]:
     A = np.c_[P[:, 0], P[:, 1], np.ones(len(P))]
     sol, *_ = np.linalg.lstsq(A, P[:, 2], rcond=None)
     return sol[:2], float(sol[2])
+
+
+def shrink_or_self(poly_or_points: NDArray, margin: float) -> NDArray:
+    """shrink(ccw(points), margin), falling back to smaller margins, then the polygon itself."""
+    poly = ccw(poly_or_points)
+    for mg in (margin, margin / 2, margin / 4):
+        out = shrink(poly, mg)
+        if len(out) >= 3:
+            return out
+    return poly

@@ -1,0 +1,119 @@
+"""Turns the current planned phase into the controller's Reference, tick by tick.
+
+It keeps each leg's bookkeeping (where a stance foot is, where a swing started), ramps the load
+of a foot before lift-off and after touch-down so the contact forces stay continuous, and
+interpolates the trunk height between the support planes at the ends of the phase.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from locoplan.control.swing import quintic, swing_reference
+from locoplan.control.wbc import Reference
+from locoplan.planning import support
+from locoplan.planning.plan import Phase
+
+
+def support_height(feet: dict[str, NDArray], xy: NDArray) -> float:
+    """Height [m] at xy of the plane fitted through the given foot contact points."""
+    (a, b), c = support.fit_plane(np.array(list(feet.values())))
+    return float(a * xy[0] + b * xy[1] + c)
+
+
+class PhaseExecutor:
+    """Per-leg state and the Reference for a phase. Feet positions are foot *centres* [m]."""
+
+    def __init__(self, robot, heightmap, gait, ccfg, feet_centres: dict[str, NDArray]) -> None:
+        self.robot = robot
+        self.hm = heightmap
+        self.gait = gait
+        self.r = robot.foot_radius
+        self.fz_max = float(ccfg.fz_max)
+        self.ramp = float(ccfg.load_ramp)
+        self.feet = {k: np.asarray(v, float).copy() for k, v in feet_centres.items()}
+        self.phase: Phase | None = None
+        self.liftoff: NDArray | None = None
+        self.target: NDArray | None = None
+        self.landed_leg: str | None = None
+        self.z0 = self.z1 = 0.0
+        self.yaw = 0.0
+        self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
+
+    def contact_points(self) -> dict[str, NDArray]:
+        return {k: v - np.array([0.0, 0.0, self.r]) for k, v in self.feet.items()}
+
+    def start_phase(self, phase: Phase, landed_leg: str | None) -> None:
+        """Begin executing phase (its swing leg lifts now)."""
+        self.phase = phase
+        self.landed_leg = landed_leg
+        leg = phase.swing_leg
+        pts = self.contact_points()
+        stance_pts = {k: v for k, v in pts.items() if k != leg}
+        self.z0 = support_height(pts, phase.com0)
+        if leg is not None:
+            self.liftoff = self.feet[leg].copy()
+            self.target = np.asarray(phase.foothold, float) + np.array([0.0, 0.0, self.r])
+            end_pts = dict(stance_pts)
+            end_pts[leg] = np.asarray(phase.foothold, float)
+            com_end = phase.end()[0]
+            self.z1 = support_height(end_pts, com_end)
+        else:
+            self.liftoff = self.target = None
+            self.z1 = support_height(pts, phase.end()[0])
+
+    def touchdown(self, leg: str, centre: NDArray) -> None:
+        """Record where a swing foot actually landed (its centre) [m]."""
+        self.feet[leg] = np.asarray(centre, float).copy()
+
+    def reference(self, t: float, next_swing: str | None) -> Reference:
+        ph = self.phase
+        tau = t - ph.t_start
+        s = 0.0 if ph.duration <= 0 else min(max(tau / ph.duration, 0.0), 1.0)
+        b, db, ddb = quintic(s)
+        if self.shift_to is not None and ph.index < 0:
+            # Standing: move the CoM quasi-statically (a quintic) to the first support.
+            delta = self.shift_to - ph.com0
+            xy = ph.com0 + delta * b
+            vxy = delta * db / max(ph.duration, 1e-3)
+            axy = delta * ddb / max(ph.duration, 1e-3) ** 2
+        else:
+            xy, vxy, axy = ph.com_state(t)
+        h = self.robot.com_height
+        z = self.z0 + (self.z1 - self.z0) * b + h
+        vz = (self.z1 - self.z0) * db / max(ph.duration, 1e-3)
+        az = (self.z1 - self.z0) * ddb / max(ph.duration, 1e-3) ** 2
+        c, sn = np.cos(self.yaw), np.sin(self.yaw)
+        rot = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+        stance: dict[str, float] = {}
+        normals: dict[str, NDArray] = {}
+        pos = dict(self.feet)
+        vel = {k: np.zeros(3) for k in self.feet}
+        for leg in self.robot.legs:
+            if leg == ph.swing_leg:
+                continue
+            fz = self.fz_max
+            if leg == next_swing and ph.t_end - t < self.ramp:
+                fz *= max((ph.t_end - t) / self.ramp, 0.02)
+            if leg == self.landed_leg and tau < self.ramp:
+                fz *= max(tau / self.ramp, 0.02)
+            stance[leg] = fz
+            p = self.feet[leg]
+            normals[leg] = self.hm.normal(np.array(p[0]), np.array(p[1])).reshape(3)
+        if ph.swing_leg is not None:
+            apex = max(self.liftoff[2], self.target[2]) + self.gait.step_height
+            p, v, _ = swing_reference(self.liftoff, self.target, apex, ph.duration, tau)
+            pos[ph.swing_leg], vel[ph.swing_leg] = p, v
+        return Reference(
+            com_pos=np.array([xy[0], xy[1], z]),
+            com_vel=np.array([vxy[0], vxy[1], vz]),
+            com_acc=np.array([axy[0], axy[1], az]),
+            rot=rot,
+            omega=np.zeros(3),
+            omega_dot=np.zeros(3),
+            stance=stance,
+            normals=normals,
+            feet_pos=pos,
+            feet_vel=vel,
+        )

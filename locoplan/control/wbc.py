@@ -1,0 +1,169 @@
+"""Whole-body controller, the seed's equation 7: tau = tau_ff + PD(q_d, qdot_d).
+
+tau_ff = h - S J_c^T f_d on the actuated joints: h the bias forces (gravity, Coriolis) of the
+legs, f_d the contact forces chosen by the force QP (control/force_qp.py) to produce the desired
+centroidal wrench: feed-forward from the plan's CoM acceleration plus PD on the CoM, and PD on
+the trunk orientation. Swing legs get a Cartesian PD on the swing reference. q_d comes from one
+differential-IK step of every foot's desired position in the desired trunk frame; the joint PD
+is low-gain and absorbs the unexpected. Torques are clipped to the robot's limit and every
+clipped joint-tick is counted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from locoplan.control.force_qp import ForceQP, QPSolveError, build_force_qp, wrench_matrix
+
+GRAVITY = 9.81
+
+
+@dataclass
+class Reference:
+    """What the controller tracks at one tick (world frame, SI units).
+
+    com_*: (3,) CoM position [m], velocity [m/s], acceleration [m/s^2]; rot (3, 3): desired trunk
+    orientation; omega, omega_dot (3,): desired angular velocity [rad/s], acceleration [rad/s^2];
+    stance: legs in contact, with fz_max [N] (a ramp while loading or unloading) and normal (3,);
+    feet_pos/feet_vel/feet_acc: desired foot-centre positions, velocities, accelerations.
+    """
+
+    com_pos: NDArray
+    com_vel: NDArray
+    com_acc: NDArray
+    rot: NDArray
+    omega: NDArray
+    omega_dot: NDArray
+    stance: dict[str, float]
+    normals: dict[str, NDArray]
+    feet_pos: dict[str, NDArray]
+    feet_vel: dict[str, NDArray]
+    feet_acc: dict[str, NDArray] = field(default_factory=dict)
+
+
+@dataclass
+class ControlStats:
+    ticks: int = 0
+    torque_clipped: int = 0  # joint-ticks whose torque hit the limit
+    qp_failures: int = 0
+
+
+class WholeBodyController:
+    """Computes joint torques from the MuJoCo state and a Reference. One per simulation."""
+
+    def __init__(self, robot, m: mujoco.MjModel, ccfg) -> None:
+        self.robot = robot
+        self.m = m
+        self.legs = robot.legs
+        self.idx = robot.leg_index
+        self.mass = robot.mass
+        self.inertia = robot.inertia
+        self.kp_pos = np.asarray(ccfg.kp_pos, float)
+        self.kd_pos = np.asarray(ccfg.kd_pos, float)
+        self.kp_rot = np.asarray(ccfg.kp_rot, float)
+        self.kd_rot = np.asarray(ccfg.kd_rot, float)
+        self.kp_swing = float(ccfg.kp_swing)
+        self.kd_swing = float(ccfg.kd_swing)
+        self.kp_joint = float(ccfg.kp_joint)
+        self.kd_joint = float(ccfg.kd_joint)
+        self.mu = float(ccfg.friction)
+        self.fz_min = float(ccfg.fz_min)
+        self.reg = float(ccfg.force_reg)
+        self.wrench_weight = np.array([1.0, 1.0, 1.0, 10.0, 10.0, 10.0])
+        self.tau_max = robot.torque_limit
+        self.qp = ForceQP()
+        self.stats = ControlStats()
+        self._jacp = np.zeros((3, m.nv))
+        self._jacc = np.zeros((3, m.nv))
+        self.last_forces: dict[str, NDArray] = {}
+
+    # -- state read-out ------------------------------------------------------------------------
+    def com_state(self, d: mujoco.MjData) -> tuple[NDArray, NDArray]:
+        """Whole-body CoM position [m] and velocity [m/s] (d must be forward-computed)."""
+        tb = self.robot.trunk_body
+        mujoco.mj_jacSubtreeCom(self.m, d, self._jacc, tb)
+        return d.subtree_com[tb].copy(), self._jacc @ d.qvel
+
+    def foot_jac(self, d: mujoco.MjData, leg: str) -> tuple[NDArray, NDArray]:
+        """(3, 3) world-frame Jacobian of the foot centre w.r.t. the leg's joints, and the
+        foot centre's world velocity (3,) [m/s]."""
+        mujoco.mj_jacSite(self.m, d, self._jacp, None, self.idx[leg].site)
+        return self._jacp[:, self.idx[leg].qvel].copy(), self._jacp @ d.qvel
+
+    # -- control -------------------------------------------------------------------------------
+    def desired_wrench(self, d: mujoco.MjData, ref: Reference, com: NDArray, vcom: NDArray):
+        R = d.xmat[self.robot.trunk_body].reshape(3, 3)
+        omega = R @ d.qvel[3:6]
+        force = (
+            self.mass * (ref.com_acc + np.array([0.0, 0.0, GRAVITY]))
+            + self.kp_pos * (ref.com_pos - com)
+            + self.kd_pos * (ref.com_vel - vcom)
+        )
+        E = ref.rot @ R.T
+        e_rot = 0.5 * np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+        I_w = R @ self.inertia @ R.T
+        moment = (
+            I_w @ ref.omega_dot + self.kp_rot * e_rot + self.kd_rot * (ref.omega - omega)
+        )
+        return np.concatenate([force, moment]), R
+
+    def compute(self, d: mujoco.MjData, ref: Reference) -> NDArray:
+        """Joint torques (nu,) [N m] for the current state; d must be forward-computed."""
+        m = self.m
+        com, vcom = self.com_state(d)
+        b, R = self.desired_wrench(d, ref, com, vcom)
+        stance = [leg for leg in self.legs if leg in ref.stance]
+        feet_now = {leg: d.site_xpos[self.idx[leg].site].copy() for leg in self.legs}
+        jv = {leg: self.foot_jac(d, leg) for leg in self.legs}
+        forces = {}
+        if stance:
+            A = wrench_matrix(np.array([feet_now[leg] for leg in stance]), com)
+            fz_max = np.array([ref.stance[leg] for leg in stance])
+            fz_min = np.minimum(self.fz_min, 0.5 * fz_max)
+            normals = np.array([ref.normals[leg] for leg in stance])
+            prob = build_force_qp(
+                A, b, normals, self.mu, fz_min, fz_max, self.wrench_weight, self.reg
+            )
+            try:
+                f = self.qp.solve(prob).reshape(-1, 3)
+            except QPSolveError:
+                self.stats.qp_failures += 1
+                f = np.tile([0.0, 0.0, self.mass * GRAVITY / len(stance)], (len(stance), 1))
+            forces = dict(zip(stance, f))
+        self.last_forces = forces
+
+        tau = np.zeros(m.nu)
+        base_d = ref.com_pos - ref.rot @ self.robot.com_offset
+        base_v = ref.com_vel
+        Rd_T = ref.rot.T
+        R_T = R.T
+        base = d.xpos[self.robot.trunk_body]
+        for leg in self.legs:
+            ix = self.idx[leg]
+            J, vfoot = jv[leg]
+            h = d.qfrc_bias[ix.qvel]
+            if leg in forces:
+                t_ff = h - J.T @ forces[leg]
+            else:
+                pd, vd = ref.feet_pos[leg], ref.feet_vel[leg]
+                t_ff = h + J.T @ (
+                    self.kp_swing * (pd - feet_now[leg]) + self.kd_swing * (vd - vfoot)
+                )
+            # Differential IK: desired foot in the desired trunk frame vs the current one.
+            target_b = Rd_T @ (ref.feet_pos[leg] - base_d)
+            now_b = R_T @ (feet_now[leg] - base)
+            Jb = R_T @ J
+            dq = np.linalg.solve(Jb + 1e-6 * np.eye(3), target_b - now_b)
+            dq = np.clip(dq, -0.3, 0.3)
+            vrel_b = Rd_T @ (ref.feet_vel[leg] - base_v)
+            qd_dot = np.linalg.solve(Jb + 1e-6 * np.eye(3), vrel_b)
+            t_pd = self.kp_joint * dq + self.kd_joint * (qd_dot - d.qvel[ix.qvel])
+            tau[ix.ctrl] = t_ff + t_pd
+        clipped = np.abs(tau) > self.tau_max
+        self.stats.torque_clipped += int(clipped.sum())
+        self.stats.ticks += 1
+        return np.clip(tau, -self.tau_max, self.tau_max)

@@ -1,0 +1,71 @@
+"""How a trial ends: reached the goal, fell, stepped into a gap, timed out, diverged."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+REASONS = ("reached_goal", "fell", "stepped_in_gap", "timeout", "diverged")
+
+
+class OutcomeMonitor:
+    """Checks the end conditions of a trial on the forward-computed MuJoCo state.
+
+    fell: trunk origin less than fall_height [m] above the ground under it, |roll| or |pitch|
+    beyond fall_angle [rad], or the trunk or a thigh touching the terrain. stepped_in_gap: a foot
+    touches ground below the terrain's hole_below [m].
+    """
+
+    def __init__(self, m: mujoco.MjModel, robot, heightmap, sim_cfg) -> None:
+        self.robot = robot
+        self.hm = heightmap
+        self.fall_height = float(sim_cfg.fall_height)
+        self.fall_angle = float(sim_cfg.fall_angle)
+        self.max_time = float(sim_cfg.max_time)
+        self.terrain = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "terrain")
+        self.feet = {robot.leg_index[leg].geom: leg for leg in robot.legs}
+        body_geoms = []
+        for g in range(m.ngeom):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+            if name == "trunk" or name.endswith("_thigh"):
+                body_geoms.append(g)
+        self.body_geoms = set(body_geoms)
+
+    def check(self, d: mujoco.MjData, com_x: float) -> str | None:
+        """A reason from REASONS if the trial is over, else None."""
+        tb = self.robot.trunk_body
+        if com_x >= self.hm.goal_x:
+            return "reached_goal"
+        base = d.xpos[tb]
+        ground = float(self.hm.height(np.array(base[0]), np.array(base[1])))
+        R = d.xmat[tb].reshape(3, 3)
+        roll = np.arctan2(R[2, 1], R[2, 2])
+        pitch = -np.arcsin(np.clip(R[2, 0], -1, 1))
+        if base[2] - ground < self.fall_height or max(abs(roll), abs(pitch)) > self.fall_angle:
+            return "fell"
+        c = d.contact
+        for i in range(d.ncon):
+            g1, g2 = int(c.geom1[i]), int(c.geom2[i])
+            other = g2 if g1 == self.terrain else g1 if g2 == self.terrain else -1
+            if other < 0:
+                continue
+            if other in self.body_geoms:
+                return "fell"
+            if other in self.feet and self.hm.hole_below is not None:
+                if c.pos[i][2] < self.hm.hole_below:
+                    return "stepped_in_gap"
+        if d.time >= self.max_time:
+            return "timeout"
+        return None
+
+    def foot_contacts(self, d: mujoco.MjData) -> dict[str, bool]:
+        """Which feet touch the terrain now."""
+        out = {leg: False for leg in self.robot.legs}
+        c = d.contact
+        for i in range(d.ncon):
+            g1, g2 = int(c.geom1[i]), int(c.geom2[i])
+            if g1 == self.terrain and g2 in self.feet:
+                out[self.feet[g2]] = True
+            elif g2 == self.terrain and g1 in self.feet:
+                out[self.feet[g1]] = True
+        return out

@@ -1,0 +1,178 @@
+"""One trial: plan and walk a scenario in MuJoCo, return its numbers (trial.json).
+
+The receding-horizon loop: at each phase start the planner plans the horizon from the
+simulator's state (state estimation is out of scope: the controller reads the simulator), the
+executor turns the first phase into references at the control rate, the whole-body controller
+turns them into torques, MuJoCo steps at 1 kHz; at the phase end the swing foot's touch-down is
+recorded and the planner replans.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from locoplan.control.executor import PhaseExecutor
+from locoplan.control.wbc import WholeBodyController
+from locoplan.experiment.outcome import OutcomeMonitor
+from locoplan.planning.factory import make_planner
+from locoplan.planning.gait import gait_from_config
+from locoplan.planning.plan import PhasePlan, PlanState
+from locoplan.robot.model import load_robot
+from locoplan.sim.mujoco_sim import Simulation, SimulationDiverged
+from locoplan.terrain import CostMap, build_heightmap
+
+
+class Scenario:
+    """Everything a trial needs, built (and so validated) before any simulation starts."""
+
+    def __init__(self, cfg, explicit_terrain_keys: set[str] | None = None) -> None:
+        self.cfg = cfg
+        self.rng = np.random.default_rng(int(cfg.seed))
+        self.heightmap = build_heightmap(cfg.terrain, self.rng, explicit_terrain_keys)
+        self.costmap = CostMap(self.heightmap, cfg.costmap)
+        self.robot = load_robot(cfg.robot)
+        self.gait = gait_from_config(cfg.gait)
+        self.planner = make_planner(cfg, self.robot, self.heightmap, self.costmap, self.rng)
+
+
+def _first_support_point(robot, gait, feet: dict, cfg) -> np.ndarray:
+    """Where to put the CoM, while standing, before the first swing: the safe point of the
+    intersection of the first two swing supports, shrunk by the stability margin [m]."""
+    from locoplan.planning import support
+    from locoplan.planning.nominal import safe_polygon
+
+    a = {k: v for k, v in feet.items() if k != gait.swing_leg(0)}
+    b = {k: v for k, v in feet.items() if k != gait.swing_leg(1)}
+    poly = safe_polygon(a, b if gait.swing_leg(1) else a, float(cfg.planner.stability_margin))
+    return support.centroid(poly)
+
+
+def _percentile(xs: list[float], q: float) -> float:
+    return float(np.percentile(xs, q)) if xs else float("nan")
+
+
+def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None) -> dict:
+    """Run one trial; return the trial.json dict. Writes trajectory.npz into out_dir if given."""
+    wall0 = time.perf_counter()
+    sc = scenario or Scenario(cfg)
+    robot, hm, gait = sc.robot, sc.heightmap, sc.gait
+    sim = Simulation(robot, hm, cfg.sim, sc.rng)
+    ctrl = WholeBodyController(robot, sim.m, cfg.controller)
+    monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim)
+    dt = float(cfg.sim.dt)
+    n_sub = max(1, int(round(1.0 / (float(cfg.controller.rate) * dt))))
+    d = sim.d
+    feet0 = {leg: d.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
+    ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0)
+    com0, _ = ctrl.com_state(d)
+    start_x = float(com0[0])
+    lateral = float(hm.start[1])
+
+    plans: list[PhasePlan] = []
+    planning_ms: list[float] = []
+    log: dict[str, list] = {k: [] for k in ("time", "qpos", "qvel", "contacts", "com")}
+    ctrl_ms: list[float] = []
+    reason = None
+    landed = None
+    settle = float(cfg.sim.settle_time)
+    # Standing phase: a zero-length-swing "stance" reference at the initial CoM.
+    from locoplan.planning.plan import Phase
+
+    stand = Phase(
+        index=-1, swing_leg=None, t_start=0.0, duration=settle, com0=com0[:2].copy(),
+        vel0=np.zeros(2), cop0=com0[:2].copy(), cop_shift=np.zeros(2),
+        height=robot.com_height, foothold=None,
+        stance={k: v - [0, 0, robot.foot_radius] for k, v in feet0.items()},
+    )
+    ex.start_phase(stand, None)
+    ex.shift_to = _first_support_point(robot, gait, stand.stance, cfg)
+    phase_end = settle
+    cop = ex.shift_to.copy()
+    k_next = 0
+    try:
+        while reason is None:
+            t = sim.time
+            if t >= phase_end - 1e-9:
+                if ex.phase.swing_leg is not None:
+                    leg = ex.phase.swing_leg
+                    ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
+                    landed = leg
+                else:
+                    landed = None
+                com, vcom = ctrl.com_state(d)
+                state = PlanState(
+                    t=t, com=com[:2].copy(), com_vel=vcom[:2].copy(), cop=cop,
+                    feet=ex.contact_points(), phase=k_next, yaw=0.0, lateral_ref=lateral,
+                )
+                plan = sc.planner.plan(state)
+                plans.append(plan)
+                planning_ms.append(plan.planning_ms)
+                ph = replace(plan.current, t_start=t)
+                ex.start_phase(ph, landed)
+                phase_end = t + ph.duration
+                cop = ph.cop0 + ph.cop_shift
+                k_next = ph.index + 1
+            t0 = time.perf_counter()
+            nxt = gait.swing_leg(k_next)
+            ref = ex.reference(t, nxt)
+            tau = ctrl.compute(d, ref)
+            ctrl_ms.append((time.perf_counter() - t0) * 1e3)
+            sim.step(tau, n_sub)
+            com, _ = ctrl.com_state(d)
+            log["time"].append(sim.time)
+            log["qpos"].append(d.qpos.copy())
+            log["qvel"].append(d.qvel.copy())
+            log["com"].append(com)
+            fc = monitor.foot_contacts(d)
+            log["contacts"].append([fc[leg] for leg in robot.legs])
+            reason = monitor.check(d, float(com[0]))
+    except SimulationDiverged:
+        reason = "diverged"
+    wall = time.perf_counter() - wall0
+    com, _ = ctrl.com_state(d)
+    distance = float(com[0] - start_x)
+    walk_time = max(sim.time - settle, 1e-9)
+    result = {
+        "success": reason == "reached_goal",
+        "reason": reason,
+        "distance_m": distance,
+        "sim_time_s": float(sim.time),
+        "mean_velocity_mps": distance / walk_time,
+        "wall_time_s": wall,
+        "real_time_factor": float(sim.time) / wall,
+        "planning_ms_p50": _percentile(planning_ms, 50),
+        "planning_ms_p95": _percentile(planning_ms, 95),
+        "control_ms_p50": _percentile(ctrl_ms, 50),
+        "torque_limit_hits": ctrl.stats.torque_clipped,
+        "qp_failures": ctrl.stats.qp_failures,
+        "replans": len(planning_ms),
+        "seed": int(cfg.seed),
+    }
+    if out_dir is not None:
+        out_dir = Path(out_dir)
+        np.savez_compressed(
+            out_dir / "trajectory.npz",
+            time=np.array(log["time"]),
+            base_pos=np.array(log["qpos"])[:, 0:3] if log["qpos"] else np.zeros((0, 3)),
+            base_quat=np.array(log["qpos"])[:, 3:7] if log["qpos"] else np.zeros((0, 4)),
+            base_linvel=np.array(log["qvel"])[:, 0:3] if log["qvel"] else np.zeros((0, 3)),
+            base_angvel=np.array(log["qvel"])[:, 3:6] if log["qvel"] else np.zeros((0, 3)),
+            joint_pos=np.array(log["qpos"])[:, 7:] if log["qpos"] else np.zeros((0, 12)),
+            foot_contacts=np.array(log["contacts"], dtype=bool),
+            com=np.array(log["com"]),
+            legs=np.array(robot.legs),
+        )
+    result["_plans"] = plans
+    return result
+
+
+def write_json(path: Path, data: dict) -> None:
+    """Write JSON atomically (temporary file, then rename)."""
+    tmp = Path(str(path) + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, sort_keys=True))
+    tmp.replace(path)

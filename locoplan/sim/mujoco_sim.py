@@ -1,0 +1,91 @@
+"""MuJoCo, headless: the scene (robot + terrain), the initial state, stepping, and the guards.
+
+Physics errors are policy (as in dm_control): MuJoCo's warning counters are compared before and
+after each step, and a new warning or a non-finite state raises SimulationDiverged.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from locoplan.terrain.scene import add_terrain
+
+
+class SimulationDiverged(RuntimeError):
+    """The simulation produced a warning or a non-finite state; carries the time and warning."""
+
+    def __init__(self, t: float, what: str) -> None:
+        super().__init__(f"simulation diverged at t={t:.3f} s: {what}")
+        self.t = t
+        self.what = what
+
+
+WATCHED = (
+    mujoco.mjtWarning.mjWARN_INERTIA,
+    mujoco.mjtWarning.mjWARN_CONTACTFULL,
+    mujoco.mjtWarning.mjWARN_CNSTRFULL,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
+def build_model(robot, heightmap, dt: float) -> mujoco.MjModel:
+    """Compile the robot's MJCF with the heightmap as an hfield, at time step dt [s]."""
+    spec = mujoco.MjSpec.from_file(str(robot.xml_path))
+    spec.option.timestep = dt
+    add_terrain(spec, heightmap)
+    return spec.compile()
+
+
+class Simulation:
+    """One MuJoCo model and data; steps with torques held constant over a control period."""
+
+    def __init__(self, robot, heightmap, sim_cfg, rng: np.random.Generator) -> None:
+        self.robot = robot
+        self.hm = heightmap
+        self.m = build_model(robot, heightmap, float(sim_cfg.dt))
+        self.d = mujoco.MjData(self.m)
+        self._warn = np.zeros(len(WATCHED), dtype=int)
+        self.reset(rng, float(sim_cfg.init_pos_noise), float(sim_cfg.init_rot_noise))
+
+    def reset(self, rng: np.random.Generator, pos_noise: float, rot_noise: float) -> None:
+        """Stand the robot on its nominal posture at the terrain's start, perturbed by the seed."""
+        x0, y0 = self.hm.start
+        dx, dy = rng.normal(0.0, pos_noise, 2)
+        roll, pitch, yaw = rng.normal(0.0, rot_noise, 3)
+        x, y = x0 + dx, y0 + dy
+        feet = np.array([f[:2] for f in self.robot.nominal_feet.values()]) + [x, y]
+        ground = float(np.max(self.hm.height(feet[:, 0], feet[:, 1])))
+        z = ground + self.robot.base_height + 0.005
+        quat = np.zeros(4)
+        mujoco.mju_euler2Quat(quat, np.array([roll, pitch, yaw]), "xyz")
+        mujoco.mj_resetData(self.m, self.d)
+        self.d.qpos[:] = self.robot.nominal_qpos(self.m, np.array([x, y, z]), quat)
+        mujoco.mj_forward(self.m, self.d)
+        self._warn[:] = [self.d.warning[w].number for w in WATCHED]
+
+    @property
+    def time(self) -> float:
+        return float(self.d.time)
+
+    def step(self, ctrl: NDArray, n: int) -> None:
+        """Apply ctrl (nu,) [N m] for n physics steps, then forward-compute the new state."""
+        self.d.ctrl[:] = ctrl
+        mujoco.mj_step(self.m, self.d, n)
+        mujoco.mj_forward(self.m, self.d)
+        now = np.array([self.d.warning[w].number for w in WATCHED])
+        if (now > self._warn).any():
+            w = WATCHED[int(np.argmax(now > self._warn))]
+            raise SimulationDiverged(self.time, f"MuJoCo warning {w.name}")
+        if not (np.isfinite(self.d.qpos).all() and np.isfinite(self.d.qvel).all()):
+            raise SimulationDiverged(self.time, "non-finite state")
+
+    def contacts(self) -> list[tuple[int, int, NDArray]]:
+        """Active contacts as (geom1, geom2, world position)."""
+        c = self.d.contact
+        n = self.d.ncon
+        return [(int(c.geom1[i]), int(c.geom2[i]), c.pos[i].copy()) for i in range(n)]
