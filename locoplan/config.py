@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict
 
 from locoplan.errors import ConfigError
 from locoplan.paths import configs_dir
@@ -32,7 +32,7 @@ def _compose_raw(overrides: Sequence[str]) -> DictConfig:
         with initialize_config_dir(config_dir=str(configs_dir()), version_base=None):
             return compose(config_name="config", overrides=list(overrides))
     except (HydraException, OmegaConfBaseException) as exc:
-        msg = " ".join(str(exc).split())
+        msg = " ".join(str(exc).split()).split(" Config search path")[0]
         bad = _guess_offender(overrides, msg)
         raise ConfigError(bad, msg) from None
 
@@ -84,9 +84,26 @@ def compose_config(overrides: Sequence[str] = ()) -> DictConfig:
         if ko != kn and not (ko == "number" and kn == "null"):
             raise ConfigError(f"override '{o}'", f"expected a {ko} like the default {old!r}")
     OmegaConf.resolve(cfg)
+    _merge_terrain_sidecar(cfg, {o.split("=", 1)[0].lstrip("+~") for o in value_ov})
     OmegaConf.set_readonly(cfg, True)
     OmegaConf.set_struct(cfg, True)
     return cfg
+
+
+def _merge_terrain_sidecar(cfg: DictConfig, override_keys: set[str]) -> None:
+    """For image terrains, fold the image's YAML sidecar into cfg.terrain (command-line
+    overrides win over the sidecar, the sidecar over configs/terrain/image.yaml), so that the
+    resolved config written beside every result holds the values actually used."""
+    if str(cfg.terrain.get("name", "")) != "image":
+        return
+    from locoplan.terrain.image import merge_keys, read_sidecar, resolve_path
+
+    terrain = OmegaConf.to_container(cfg.terrain, resolve=True)
+    path = resolve_path(terrain.get("path"))
+    merged = merge_keys(terrain, read_sidecar(path), override_keys)
+    merged["path"] = str(path)
+    with open_dict(cfg):
+        cfg.terrain = OmegaConf.create(merged)
 
 
 def with_values(cfg: DictConfig, **dotted: Any) -> DictConfig:

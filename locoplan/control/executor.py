@@ -33,6 +33,7 @@ class PhaseExecutor:
         self.fz_max = float(ccfg.fz_max)
         self.ramp = float(ccfg.load_ramp)
         self.feet = {k: np.asarray(v, float).copy() for k, v in feet_centres.items()}
+        self.normals = {k: self._normal(v) for k, v in self.feet.items()}
         self.phase: Phase | None = None
         self.liftoff: NDArray | None = None
         self.target: NDArray | None = None
@@ -40,6 +41,9 @@ class PhaseExecutor:
         self.z0 = self.z1 = 0.0
         self.yaw = 0.0
         self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
+
+    def _normal(self, centre: NDArray) -> NDArray:
+        return self.hm.normal(np.array(centre[0]), np.array(centre[1])).reshape(3)
 
     def contact_points(self) -> dict[str, NDArray]:
         return {k: v - np.array([0.0, 0.0, self.r]) for k, v in self.feet.items()}
@@ -66,6 +70,7 @@ class PhaseExecutor:
     def touchdown(self, leg: str, centre: NDArray) -> None:
         """Record where a swing foot actually landed (its centre) [m]."""
         self.feet[leg] = np.asarray(centre, float).copy()
+        self.normals[leg] = self._normal(self.feet[leg])
 
     def reference(self, t: float, next_swing: str | None) -> Reference:
         ph = self.phase
@@ -99,8 +104,7 @@ class PhaseExecutor:
             if leg == self.landed_leg and tau < self.ramp:
                 fz *= max(tau / self.ramp, 0.02)
             stance[leg] = fz
-            p = self.feet[leg]
-            normals[leg] = self.hm.normal(np.array(p[0]), np.array(p[1])).reshape(3)
+            normals[leg] = self.normals[leg]
         if ph.swing_leg is not None:
             apex = max(self.liftoff[2], self.target[2]) + self.gait.step_height
             p, v, _ = swing_reference(self.liftoff, self.target, apex, ph.duration, tau)

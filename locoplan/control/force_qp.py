@@ -34,10 +34,16 @@ def wrench_matrix(feet: NDArray, com: NDArray) -> NDArray:
 def tangent_basis(normals: NDArray) -> tuple[NDArray, NDArray]:
     """Unit tangents t1, t2 (n, 3) orthogonal to unit normals (n, 3), right-handed (t1, t2, n)."""
     nrm = np.atleast_2d(normals)
-    ref = np.where(np.abs(nrm[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    t1 = np.cross(nrm, ref)
+    nx, ny, nz = nrm[:, 0], nrm[:, 1], nrm[:, 2]
+    use_x = np.abs(nx) < 0.9
+    # t1 = n x e_x = (0, nz, -ny) where n is not near e_x, else n x e_y = (-nz, 0, nx).
+    t1 = np.where(use_x[:, None], np.stack([0 * nx, nz, -ny], 1), np.stack([-nz, 0 * nx, nx], 1))
     t1 /= np.sqrt((t1 * t1).sum(axis=1, keepdims=True))
-    return t1, np.cross(nrm, t1)
+    t2 = np.stack(
+        [ny * t1[:, 2] - nz * t1[:, 1], nz * t1[:, 0] - nx * t1[:, 2], nx * t1[:, 1] - ny * t1[:, 0]],
+        1,
+    )
+    return t1, t2
 
 
 @dataclass(frozen=True)

@@ -80,6 +80,7 @@ class WholeBodyController:
         self._jacp = np.zeros((3, m.nv))
         self._jacc = np.zeros((3, m.nv))
         self.last_forces: dict[str, NDArray] = {}
+        self._ik_damp = 1e-6 * np.eye(3)
 
     # -- state read-out ------------------------------------------------------------------------
     def com_state(self, d: mujoco.MjData) -> tuple[NDArray, NDArray]:
@@ -138,30 +139,30 @@ class WholeBodyController:
 
         tau = np.zeros(m.nu)
         base_d = ref.com_pos - ref.rot @ self.robot.com_offset
-        base_v = ref.com_vel
-        Rd_T = ref.rot.T
-        R_T = R.T
+        Rd_T, R_T = ref.rot.T, R.T
         base = d.xpos[self.robot.trunk_body]
-        for leg in self.legs:
+        legs = self.legs
+        # Differential IK for all legs at once: desired foot in the desired trunk frame vs now.
+        Jb = np.stack([R_T @ jv[leg][0] for leg in legs]) + self._ik_damp
+        err = np.stack(
+            [Rd_T @ (ref.feet_pos[leg] - base_d) - R_T @ (feet_now[leg] - base) for leg in legs]
+        )
+        vrel = np.stack([Rd_T @ (ref.feet_vel[leg] - ref.com_vel) for leg in legs])
+        sol = np.linalg.solve(Jb, np.stack([err, vrel], axis=2))  # (4, 3, 2)
+        dq = np.clip(sol[:, :, 0], -0.3, 0.3)
+        qd_dot = sol[:, :, 1]
+        for i, leg in enumerate(legs):
             ix = self.idx[leg]
             J, vfoot = jv[leg]
             h = d.qfrc_bias[ix.qvel]
             if leg in forces:
                 t_ff = h - J.T @ forces[leg]
             else:
-                pd, vd = ref.feet_pos[leg], ref.feet_vel[leg]
                 t_ff = h + J.T @ (
-                    self.kp_swing * (pd - feet_now[leg]) + self.kd_swing * (vd - vfoot)
+                    self.kp_swing * (ref.feet_pos[leg] - feet_now[leg])
+                    + self.kd_swing * (ref.feet_vel[leg] - vfoot)
                 )
-            # Differential IK: desired foot in the desired trunk frame vs the current one.
-            target_b = Rd_T @ (ref.feet_pos[leg] - base_d)
-            now_b = R_T @ (feet_now[leg] - base)
-            Jb = R_T @ J
-            dq = np.linalg.solve(Jb + 1e-6 * np.eye(3), target_b - now_b)
-            dq = np.clip(dq, -0.3, 0.3)
-            vrel_b = Rd_T @ (ref.feet_vel[leg] - base_v)
-            qd_dot = np.linalg.solve(Jb + 1e-6 * np.eye(3), vrel_b)
-            t_pd = self.kp_joint * dq + self.kd_joint * (qd_dot - d.qvel[ix.qvel])
+            t_pd = self.kp_joint * dq[i] + self.kd_joint * (qd_dot[i] - d.qvel[ix.qvel])
             tau[ix.ctrl] = t_ff + t_pd
         clipped = np.abs(tau) > self.tau_max
         self.stats.torque_clipped += int(clipped.sum())

@@ -9,7 +9,6 @@ recorded and the planner replans.
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -30,10 +29,11 @@ from locoplan.terrain import CostMap, build_heightmap
 class Scenario:
     """Everything a trial needs, built (and so validated) before any simulation starts."""
 
-    def __init__(self, cfg, explicit_terrain_keys: set[str] | None = None) -> None:
+    def __init__(self, cfg) -> None:
         self.cfg = cfg
         self.rng = np.random.default_rng(int(cfg.seed))
-        self.heightmap = build_heightmap(cfg.terrain, self.rng, explicit_terrain_keys)
+        # compose_config already folded any sidecar into cfg.terrain: every key is final.
+        self.heightmap = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
         self.costmap = CostMap(self.heightmap, cfg.costmap)
         self.robot = load_robot(cfg.robot)
         self.gait = gait_from_config(cfg.gait)
@@ -74,6 +74,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     lateral = float(hm.start[1])
 
     plans: list[PhasePlan] = []
+    touchdowns: list[tuple[str, np.ndarray]] = []
     planning_ms: list[float] = []
     log: dict[str, list] = {k: [] for k in ("time", "qpos", "qvel", "contacts", "com")}
     ctrl_ms: list[float] = []
@@ -101,6 +102,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 if ex.phase.swing_leg is not None:
                     leg = ex.phase.swing_leg
                     ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
+                    touchdowns.append((leg, ex.feet[leg] - [0, 0, robot.foot_radius]))
                     landed = leg
                 else:
                     landed = None
@@ -168,11 +170,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             legs=np.array(robot.legs),
         )
     result["_plans"] = plans
+    result["_touchdowns"] = touchdowns
+    result["_control_ms"] = ctrl_ms
+    result["_com_path"] = np.array(log["com"])
     return result
-
-
-def write_json(path: Path, data: dict) -> None:
-    """Write JSON atomically (temporary file, then rename)."""
-    tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True))
-    tmp.replace(path)

@@ -1,0 +1,144 @@
+"""The locoplan command line: plan, sweep, report, bench. Thin: parse, compose, call, print."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from locoplan.errors import LocoplanError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Plan and test quadruped walking over rough terrain (Mastalli et al., ICRA 2017).",
+)
+
+
+def fail(exc: LocoplanError) -> typer.Exit:
+    typer.echo(f"error: {exc}", err=True)
+    return typer.Exit(2)
+
+
+def _summary(res: dict, out: Path) -> str:
+    return (
+        f"{res['reason']}: {res['distance_m']:.2f} m in {res['sim_time_s']:.1f} s "
+        f"({res['mean_velocity_mps']:.3f} m/s), seed {res['seed']}, "
+        f"replan p50 {res['planning_ms_p50']:.1f} ms, {res['real_time_factor']:.1f}x real time "
+        f"-> {out}"
+    )
+
+
+@app.command()
+def plan(
+    overrides: Annotated[list[str] | None, typer.Argument(
+        help="Hydra overrides, e.g. terrain=flat seed=3 gait.velocity=0.2")] = None,
+    out: Annotated[Path | None, typer.Option(
+        help="Output folder (default results/plan/<timestamp>/)")] = None,
+    no_sim: Annotated[bool, typer.Option(
+        "--no-sim", help="Plan the whole course with a kinematic rollout; no simulation")] = False,
+) -> None:
+    """Plan and walk one trial; write config.yaml, trial.json, trajectory.npz and pictures."""
+    from locoplan.config import compose_config, to_yaml
+
+    try:
+        cfg = compose_config(overrides or [])
+        if no_sim:
+            from locoplan.planning.rollout import rollout
+
+            out_dir = _out_dir(out)
+            res = _in_fresh_dir(out_dir, lambda d: rollout(cfg, d), cfg, to_yaml)
+            typer.echo(f"planned {len(res.get('footholds', []))} footholds -> {out_dir}")
+            return
+        from locoplan.experiment.trial import Scenario, run_trial
+
+        scenario = Scenario(cfg)  # validates terrain, robot, planner before anything is written
+        out_dir = _out_dir(out)
+
+        def work(d: Path) -> dict:
+            from locoplan.experiment.artifacts import write_trial_artifacts
+
+            res = run_trial(cfg, d, scenario=scenario)
+            write_trial_artifacts(d, cfg, scenario, res)
+            return res
+
+        res = _in_fresh_dir(out_dir, work, cfg, to_yaml)
+        typer.echo(_summary(res, out_dir))
+    except LocoplanError as exc:
+        raise fail(exc) from None
+
+
+def _out_dir(out: Path | None) -> Path:
+    if out is not None:
+        return out
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    return Path("results") / "plan" / stamp
+
+
+def _in_fresh_dir(out_dir: Path, work, cfg, to_yaml) -> dict:
+    """Run work(tmp) in a temporary sibling folder, then move it to out_dir: nothing
+    half-written is left behind if the work fails."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and any(out_dir.iterdir()):
+        raise LocoplanError(f"--out '{out_dir}'", "expected a new or empty folder")
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_dir.parent / f".{out_dir.name}.tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    try:
+        (tmp / "config.yaml").write_text(to_yaml(cfg))
+        res = work(tmp)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    if out_dir.exists():
+        out_dir.rmdir()
+    tmp.rename(out_dir)
+    return res
+
+
+@app.command()
+def bench(
+    out: Annotated[Path | None, typer.Option(help="Folder for bench.json")] = None,
+    sim_seconds: Annotated[float, typer.Option(help="Simulated seconds of the loop bench")] = 10.0,
+) -> None:
+    """Benchmarks: closed-loop real-time factor and controller time per tick; replan times."""
+    from locoplan.experiment.bench_loop import bench_loop
+
+    res = {"closed_loop": bench_loop(sim_seconds)}
+    try:
+        from locoplan.bench import bench_planners
+    except ImportError:
+        bench_planners = None
+    if bench_planners is not None:
+        res["planners"] = bench_planners()
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "bench.json").write_text(json.dumps(res, indent=2, default=float))
+
+
+def _register_experiment_commands() -> None:
+    from locoplan.experiment.cli import report, sweep
+
+    app.command()(sweep)
+    app.command()(report)
+
+
+_register_experiment_commands()
+
+
+def main() -> None:
+    try:
+        app()
+    except LocoplanError as exc:  # errors raised outside a command's own handler
+        typer.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()
