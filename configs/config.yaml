@@ -21,8 +21,10 @@ sim:
 
 # Terrain cost map (paper.md section 5); the planner reads it through the terrain's CostMap.
 costmap:
-  window: 0.12          # [m] height-deviation window (authors' value)
-  weights: {height_deviation: 1.0, slope: 1.0, curvature: 1.0}   # our choice
-  height_deviation: {flat: 0.01, max: 0.06}   # [m] log-barrier f_flat, f_max (authors' values)
+  window: 0.12          # [m] side of the square window (odd cells: 7 at 2 cm) (authors' value)
+  weights: {height_deviation: 1.0, slope: 1.0, curvature: 1.0}   # combined, normalized (our choice)
+  height_deviation: {flat: 0.01, max: 0.06}   # [m] RMS deviation from the window mean: log-barrier
+                                              #   f_flat, f_max (authors' values)
   slope: {flat: 0.1, max: 1.22}               # [rad] f_max = 70 deg (paper); f_flat our choice
-  curvature: {flat: 0.5, max: 5.0}            # [1/m] our choice
+  curvature: {flat: 0.5, max: 5.0}            # [1/m] convexity (-laplacian at window scale;
+                                              #   bowls cost 0) (our choice)

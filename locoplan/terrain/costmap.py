@@ -1,0 +1,151 @@
+"""The terrain cost map of paper.md section 5, computed with OpenCV filters.
+
+Features per grid cell, each mapped onto [0, 1] by :func:`log_barrier` and combined with the
+config weights into ``total = sum(w_f * T_f) / sum(w_f)`` (0 safest, 1 worst):
+
+- ``height_deviation`` [m]: RMS deviation of the heights in a square window (side ``window``,
+  rounded to an odd number of cells) from the window mean. The authors used the mean absolute
+  deviation; the RMS is its O(1)-per-cell analogue (two box filters), equal for a two-level step
+  at the edge and never smaller. It is 0 exactly where the window holds one level.
+- ``slope`` [rad]: angle of the surface normal from vertical, from 3x3 Sobel gradients.
+- ``curvature`` [1/m]: convexity, ``max(0, -laplacian(z))`` at the window's scale,
+  ``laplacian ~= 6 (mean - z) / (a (a + 1) res^2)`` for a window of 2a + 1 cells (exact for
+  quadratic ground). Bowls (concave ground) cost nothing; step edges, ridges and crack rims do.
+- holes: cells below the HeightMap's ``hole_below`` cost 1 whatever the features say.
+
+Borders replicate the edge cells. The planner's extra quadratic penalty above 0.8 is not applied
+here: :meth:`CostMap.cost` returns the raw cost.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import cv2
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from locoplan.errors import ConfigError
+from locoplan.terrain.heightmap import FloatArray, HeightMap, bilinear
+
+FEATURES = ("height_deviation", "slope", "curvature")
+_U_SATURATE = 1.0 - math.exp(-1.0)  # -ln(1 - u) reaches 1 here
+
+
+def log_barrier(f: np.ndarray, f_flat: float, f_max: float) -> np.ndarray:
+    """Paper's feature mapping: 0 for f <= f_flat, -ln(1 - (f - f_flat)/(f_max - f_flat)) in
+    between, capped at 1 (reached before f_max, at u = 1 - 1/e) and 1 for f >= f_max."""
+    u = (f - f_flat) * (1.0 / (f_max - f_flat))
+    np.clip(u, 0.0, _U_SATURATE, out=u)
+    return np.negative(np.log1p(np.negative(u, out=u), out=u), out=u)
+
+
+def _plain(cfg: Any) -> dict[str, Any]:
+    try:
+        from omegaconf import DictConfig, OmegaConf
+
+        if isinstance(cfg, DictConfig):
+            return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
+    except ImportError:  # pragma: no cover
+        pass
+    return dict(cfg)
+
+
+def _num(cfg: Mapping[str, Any], key: str, path: str, *, minimum: float | None = None) -> float:
+    val = cfg.get(key) if isinstance(cfg, Mapping) else None
+    if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+        raise ConfigError(f"costmap.{path}", f"expected a number, got {val!r}")
+    if minimum is not None and val < minimum:
+        raise ConfigError(f"costmap.{path}", f"expected a number >= {minimum}, got {val!r}")
+    return float(val)
+
+
+def parse_costmap_config(cfg: Any) -> dict[str, Any]:
+    """Validate the ``costmap:`` block: window [m], weights, and (flat, max) per feature."""
+    c = _plain(cfg)
+    out: dict[str, Any] = {"window": _num(c, "window", "window", minimum=0.0)}
+    weights = c.get("weights") or {}
+    out["weights"] = {f: _num(weights, f, f"weights.{f}", minimum=0.0) for f in FEATURES}
+    for f in FEATURES:
+        lim = c.get(f) or {}
+        lo, hi = _num(lim, "flat", f"{f}.flat"), _num(lim, "max", f"{f}.max")
+        if not hi > lo:
+            raise ConfigError(f"costmap.{f}", f"expected max > flat, got flat {lo}, max {hi}")
+        out[f] = (lo, hi)
+    return out
+
+
+class CostMap:
+    """Per-cell terrain cost of a HeightMap and a vectorized lookup.
+
+    Attributes:
+        heightmap: the HeightMap it was computed from (same grid).
+        window_cells: side of the height-deviation window [cells] (odd).
+        features: raw feature grids ``{"height_deviation" [m], "slope" [rad],
+            "curvature" [1/m]}``, each shaped like ``heightmap.z``.
+        mapped: the same features after :func:`log_barrier`, in [0, 1].
+        holes: bool grid, True below ``hole_below``.
+        total: combined cost grid in [0, 1] (float32).
+    """
+
+    def __init__(self, heightmap: HeightMap, costmap_cfg: Any) -> None:
+        p = parse_costmap_config(costmap_cfg)
+        hm = heightmap
+        res = hm.resolution
+        a = max(1, int(p["window"] / (2 * res) + 0.5))
+        k = 2 * a + 1
+        # float32 throughout (speed); centring keeps E[z^2] - E[z]^2 accurate to ~1e-4 m
+        z = hm.z.astype(np.float32)
+        z -= np.float32(np.mean(z, dtype=np.float64))
+        border = cv2.BORDER_REPLICATE
+        mean = cv2.boxFilter(z, cv2.CV_32F, (k, k), borderType=border)
+        mean_sq = cv2.sqrBoxFilter(z, cv2.CV_32F, (k, k), borderType=border)
+        mean_sq -= mean * mean
+        np.maximum(mean_sq, 0.0, out=mean_sq)
+        dev = np.sqrt(mean_sq, out=mean_sq)
+
+        gx = cv2.Sobel(z, cv2.CV_32F, 1, 0, ksize=3, scale=1.0 / (8 * res), borderType=border)
+        gy = cv2.Sobel(z, cv2.CV_32F, 0, 1, ksize=3, scale=1.0 / (8 * res), borderType=border)
+        slope = np.arctan(cv2.magnitude(gx, gy))
+
+        convex = np.subtract(z, mean, out=z)
+        np.maximum(convex, 0.0, out=convex)
+        convex *= np.float32(6.0 / (a * (a + 1) * res * res))
+
+        self.heightmap = hm
+        self.window_cells = k
+        self.features: dict[str, NDArray[np.float32]] = {
+            "height_deviation": dev, "slope": slope, "curvature": convex}
+        self.mapped = {f: log_barrier(self.features[f], *p[f]) for f in FEATURES}
+        w = p["weights"]
+        w_sum = sum(w.values())
+        total = np.zeros(hm.shape, np.float32)
+        if w_sum > 0:
+            for f in FEATURES:
+                if w[f] > 0:
+                    total = cv2.scaleAdd(self.mapped[f], w[f] / w_sum, total)
+        np.clip(total, 0.0, 1.0, out=total)
+        if hm.hole_below is not None:
+            self.holes = hm.z < hm.hole_below
+            total[self.holes] = 1.0
+        else:
+            self.holes = np.zeros(hm.shape, dtype=bool)
+        self.total = total
+        for arr in (*self.features.values(), *self.mapped.values(), self.holes, self.total):
+            arr.flags.writeable = False
+
+    def cost(self, x: ArrayLike, y: ArrayLike) -> FloatArray:
+        """Terrain cost in [0, 1] (0 safest) at ``(x, y)`` [m], bilinear between cells.
+
+        ``x`` and ``y`` broadcast together (e.g. footholds of a CMA-ES population, ``(pop, k)``);
+        the result has their shape. Points off the map take the nearest border cell's cost.
+        """
+        hm = self.heightmap
+        return bilinear(self.total, hm.origin, hm.resolution, x, y)
+
+    def feature(self, name: str, x: ArrayLike, y: ArrayLike) -> FloatArray:
+        """A raw feature (see :attr:`features`) at ``(x, y)`` [m], bilinear like :meth:`cost`."""
+        hm = self.heightmap
+        return bilinear(self.features[name], hm.origin, hm.resolution, x, y)

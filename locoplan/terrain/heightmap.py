@@ -1,0 +1,179 @@
+"""HeightMap: a regular grid of ground heights [m] with vectorized bilinear lookups.
+
+Grid convention (used everywhere in locoplan): ``z`` has shape ``(ny, nx)`` and ``z[iy, ix]`` is
+the height at ``x = x0 + ix * resolution``, ``y = y0 + iy * resolution``; row 0 is the smallest y.
+The map covers ``[x0, x_max] x [y0, y_max]`` with grid nodes on both borders. Points outside the
+map are clamped to the nearest border point (the ground continues flat beyond the edge).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from locoplan.errors import TerrainError
+
+FloatArray = NDArray[np.float64]
+
+
+def grid_cell(shape: tuple[int, int], origin: tuple[float, float], resolution: float,
+              x: ArrayLike, y: ArrayLike):
+    """Lower-left node indices ``(ix, iy)`` and offsets ``(tx, ty)`` in [0, 1] of points
+    ``(x, y)`` [m] clamped onto a grid of ``shape`` (ny, nx)."""
+    x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+    ny, nx = shape
+    fx = np.clip((x - origin[0]) / resolution, 0.0, nx - 1)
+    fy = np.clip((y - origin[1]) / resolution, 0.0, ny - 1)
+    ix = np.minimum(fx.astype(np.intp), nx - 2)
+    iy = np.minimum(fy.astype(np.intp), ny - 2)
+    return ix, iy, fx - ix, fy - iy
+
+
+def bilinear(grid: np.ndarray, origin: tuple[float, float], resolution: float, x: ArrayLike,
+             y: ArrayLike) -> FloatArray:
+    """Bilinear interpolation of ``grid[iy, ix]`` (node ``(x0 + ix*res, y0 + iy*res)``) at points
+    ``(x, y)`` [m] of any broadcastable shape; points off the grid are clamped onto it."""
+    ix, iy, tx, ty = grid_cell(grid.shape, origin, resolution, x, y)
+    g00, g10 = grid[iy, ix], grid[iy, ix + 1]
+    g01, g11 = grid[iy + 1, ix], grid[iy + 1, ix + 1]
+    return (g00 * (1 - tx) + g10 * tx) * (1 - ty) + (g01 * (1 - tx) + g11 * tx) * ty
+
+
+@dataclass(frozen=True, eq=False)
+class HeightMap:
+    """Ground heights on a regular grid, plus the scenario's start, goal and hole threshold.
+
+    Attributes:
+        z: ``(ny, nx)`` heights [m] (read-only float64 copy), ``z[iy, ix]`` at
+            ``(x0 + ix*resolution, y0 + iy*resolution)``.
+        resolution: grid spacing [m/cell], > 0.
+        origin: ``(x0, y0)`` [m], the world position of ``z[0, 0]``.
+        start: ``(x, y)`` [m] where the trunk starts.
+        goal_x: [m] the trial succeeds when the trunk passes this x (walking is along +x).
+        hole_below: [m] ground below this height is a gap floor (a foot touching it ends the
+            trial as ``stepped_in_gap``); ``None`` when the terrain has no holes.
+        name: a label for logs and pictures.
+    """
+
+    z: FloatArray
+    resolution: float
+    origin: tuple[float, float] = (0.0, 0.0)
+    start: tuple[float, float] = (0.0, 0.0)
+    goal_x: float = 0.0
+    hole_below: float | None = None
+    name: str = "heightmap"
+
+    def __post_init__(self) -> None:
+        z = np.array(self.z, dtype=np.float64, copy=True)
+        what = f"heightmap '{self.name}'"
+        if z.ndim != 2 or min(z.shape) < 2:
+            raise TerrainError(what, f"expected a 2-D grid of at least 2 x 2, got shape {z.shape}")
+        if not np.all(np.isfinite(z)):
+            raise TerrainError(what, f"expected finite heights, found {np.sum(~np.isfinite(z))}"
+                               " NaN or infinite cells")
+        if not (np.isfinite(self.resolution) and self.resolution > 0):
+            raise TerrainError(what, f"expected a positive resolution, got {self.resolution}")
+        z.flags.writeable = False
+        object.__setattr__(self, "z", z)
+        object.__setattr__(self, "resolution", float(self.resolution))
+        object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
+        object.__setattr__(self, "start", (float(self.start[0]), float(self.start[1])))
+        object.__setattr__(self, "goal_x", float(self.goal_x))
+        if self.hole_below is not None:
+            object.__setattr__(self, "hole_below", float(self.hole_below))
+
+    # ----------------------------------------------------------------------------- geometry
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(ny, nx)``: number of grid nodes along y and x."""
+        return self.z.shape  # type: ignore[return-value]
+
+    @property
+    def x_min(self) -> float:
+        """[m] smallest x on the map (column 0)."""
+        return self.origin[0]
+
+    @property
+    def y_min(self) -> float:
+        """[m] smallest y on the map (row 0)."""
+        return self.origin[1]
+
+    @property
+    def x_max(self) -> float:
+        """[m] largest x on the map (last column)."""
+        return self.origin[0] + (self.shape[1] - 1) * self.resolution
+
+    @property
+    def y_max(self) -> float:
+        """[m] largest y on the map (last row)."""
+        return self.origin[1] + (self.shape[0] - 1) * self.resolution
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """``(length along x, width along y)`` [m]."""
+        return self.x_max - self.x_min, self.y_max - self.y_min
+
+    def xs(self) -> FloatArray:
+        """x of every column [m], shape ``(nx,)``."""
+        return self.origin[0] + np.arange(self.shape[1]) * self.resolution
+
+    def ys(self) -> FloatArray:
+        """y of every row [m], shape ``(ny,)``."""
+        return self.origin[1] + np.arange(self.shape[0]) * self.resolution
+
+    def contains(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.bool_]:
+        """True where ``(x, y)`` [m] lies on the map (borders included)."""
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        eps = 1e-9
+        return ((x >= self.x_min - eps) & (x <= self.x_max + eps)
+                & (y >= self.y_min - eps) & (y <= self.y_max + eps))
+
+    # ----------------------------------------------------------------------------- lookups
+    def _cell(self, x: ArrayLike, y: ArrayLike):
+        return grid_cell(self.shape, self.origin, self.resolution, x, y)
+
+    def height(self, x: ArrayLike, y: ArrayLike) -> FloatArray:
+        """Bilinearly interpolated ground height [m] at ``(x, y)`` [m].
+
+        ``x`` and ``y`` broadcast together (any shape, e.g. a CMA-ES population ``(pop, k)``);
+        the result has their broadcast shape. Points off the map take the nearest border value.
+        """
+        return bilinear(self.z, self.origin, self.resolution, x, y)
+
+    def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """``(dz/dx, dz/dy)`` [-] of the bilinear surface at ``(x, y)`` [m] (clamped like height)."""
+        ix, iy, tx, ty = self._cell(x, y)
+        z, r = self.z, self.resolution
+        z00, z10 = z[iy, ix], z[iy, ix + 1]
+        z01, z11 = z[iy + 1, ix], z[iy + 1, ix + 1]
+        gx = ((z10 - z00) * (1 - ty) + (z11 - z01) * ty) / r
+        gy = ((z01 - z00) * (1 - tx) + (z11 - z10) * tx) / r
+        return gx, gy
+
+    def normal(self, x: ArrayLike, y: ArrayLike) -> FloatArray:
+        """Unit upward surface normal at ``(x, y)`` [m]; shape ``broadcast(x, y).shape + (3,)``.
+
+        Off the map it is the normal at the nearest border point.
+        """
+        gx, gy = self.gradient(x, y)
+        n = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
+        return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+    def is_hole(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.bool_]:
+        """True where the ground height at ``(x, y)`` [m] is below ``hole_below`` (a gap floor).
+
+        All False when the terrain has no holes (``hole_below is None``).
+        """
+        h = self.height(x, y)
+        if self.hole_below is None:
+            return np.zeros(h.shape, dtype=bool)
+        return h < self.hole_below
+
+    def __repr__(self) -> str:
+        ny, nx = self.shape
+        return (f"HeightMap(name={self.name!r}, {nx}x{ny} nodes at {self.resolution} m, "
+                f"x [{self.x_min:.3f}, {self.x_max:.3f}] y [{self.y_min:.3f}, {self.y_max:.3f}] m, "
+                f"z [{self.z.min():.3f}, {self.z.max():.3f}] m, start={self.start}, "
+                f"goal_x={self.goal_x}, hole_below={self.hole_below})")

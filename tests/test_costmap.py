@@ -1,0 +1,129 @@
+"""Cost map against terrains with known answers: flat, a step at a known x, ramps, holes, domes."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from locoplan.errors import ConfigError
+from locoplan.paths import configs_dir
+from locoplan.terrain import CostMap, HeightMap, log_barrier, write_terrain_picture
+
+RES = 0.02
+CFG = OmegaConf.load(configs_dir() / "config.yaml").costmap  # window 0.12 m
+
+
+def grid(nx=151, ny=101):
+    ys, xs = np.mgrid[0:ny, 0:nx] * RES
+    return xs, ys
+
+
+def hmap(z, hole_below=None):
+    return HeightMap(z=z, resolution=RES, hole_below=hole_below, name="test")
+
+
+def test_log_barrier_closed_form():
+    f = np.array([0.0, 0.01, 0.035, 0.04, 0.06, 1.0], np.float32)
+    t = log_barrier(f.copy(), 0.01, 0.06)
+    expected = [0.0, 0.0, math.log(2.0), -math.log(1 - 0.6), 1.0, 1.0]
+    np.testing.assert_allclose(t, np.minimum(expected, 1.0), atol=1e-6)
+
+
+def test_flat_ground_costs_zero_even_far_from_zero_height():
+    xs, _ = grid()
+    cm = CostMap(hmap(np.full(xs.shape, 7.3)), CFG)
+    assert np.all(cm.total == 0.0)
+    assert np.all(cm.cost(xs, xs * 0 + 1.0) == 0.0)
+
+
+def test_step_edge_costs_within_the_window_and_nothing_beyond():
+    xs, _ys = grid()
+    z = np.where(xs >= 1.5 - 1e-9, 0.10, 0.0)  # low for x <= 1.48, high from 1.50
+    cm = CostMap(hmap(z), CFG)
+    edge = 1.49  # halfway between the last low and first high node
+    d = np.abs(xs[0] - edge)
+    row = cm.total[50]
+    half = 0.12 / 2
+    assert np.all(row[d < half] > 0.0), "every cell whose window reaches the edge costs"
+    assert row[d < 0.02].min() > 0.6, "next to the edge it is high"
+    assert np.all(row[d > half] == 0.0), "beyond the window it is free"
+
+
+@pytest.mark.parametrize("deg", [5.0, 10.0, 30.0])
+def test_ramp_slope_feature_is_its_angle(deg):
+    xs, _ = grid()
+    z = np.tan(np.deg2rad(deg)) * xs
+    cm = CostMap(hmap(z), CFG)
+    inner = cm.features["slope"][5:-5, 5:-5]
+    np.testing.assert_allclose(inner, np.deg2rad(deg), atol=2e-5)
+    np.testing.assert_allclose(cm.feature("slope", 1.0, 1.0), np.deg2rad(deg), atol=2e-5)
+
+
+def test_slope_is_direction_independent():
+    xs, ys = grid()
+    a, heading = np.deg2rad(20.0), 0.7
+    z = np.tan(a) * (np.cos(heading) * xs + np.sin(heading) * ys)
+    cm = CostMap(hmap(z), CFG)
+    np.testing.assert_allclose(cm.features["slope"][5:-5, 5:-5], a, atol=2e-5)
+
+
+def test_holes_cost_the_maximum():
+    xs, ys = grid()
+    z = np.zeros(xs.shape)
+    hole = (np.abs(xs - 1.5) < 0.3) & (np.abs(ys - 1.0) < 0.3)
+    z[hole] = -0.3
+    cm = CostMap(hmap(z, hole_below=-0.1), CFG)
+    assert np.array_equal(cm.holes, hole)
+    assert np.all(cm.total[hole] == 1.0)
+    assert cm.cost(1.5, 1.0) == 1.0 and cm.cost(0.3, 0.3) == 0.0
+
+
+def test_curvature_domes_cost_bowls_do_not():
+    xs, ys = grid()
+    c = 0.4  # z = -c r^2: laplacian -4c, i.e. convexity 4c = 1.6 1/m
+    r2 = (xs - 1.5) ** 2 + (ys - 1.0) ** 2
+    dome, bowl = CostMap(hmap(-c * r2), CFG), CostMap(hmap(c * r2), CFG)
+    np.testing.assert_allclose(dome.features["curvature"][20:-20, 20:-20], 4 * c, rtol=1e-3)
+    assert np.all(bowl.features["curvature"][4:-4, 4:-4] == 0.0)  # borders are replicated
+
+
+def test_lookup_is_vectorized_over_a_population():
+    xs, _ = grid()
+    z = np.where(xs >= 1.5, 0.1, 0.0)
+    cm = CostMap(hmap(z), CFG)
+    rng = np.random.default_rng(0)
+    x, y = rng.uniform(0, 3, (450, 4)), rng.uniform(0, 2, (450, 4))
+    c = cm.cost(x, y)
+    assert c.shape == (450, 4) and np.all((c >= 0) & (c <= 1))
+    ix, iy = 74, 50  # at a node the lookup is the cell value
+    assert cm.cost(ix * RES, iy * RES) == pytest.approx(cm.total[iy, ix])
+
+
+def test_weights_pick_features():
+    xs, _ = grid()
+    z = np.tan(np.deg2rad(40.0)) * xs  # slope only (a plane has no convexity)
+    only_curv = OmegaConf.merge(CFG, {"weights": {"height_deviation": 0, "slope": 0}})
+    assert np.all(CostMap(hmap(z), only_curv).total[5:-5, 5:-5] == 0.0)
+    only_slope = OmegaConf.merge(CFG, {"weights": {"height_deviation": 0, "curvature": 0}})
+    t = log_barrier(np.array([np.deg2rad(40.0)], np.float32), 0.1, 1.22)[0]
+    np.testing.assert_allclose(CostMap(hmap(z), only_slope).total[5:-5, 5:-5], t, atol=1e-4)
+
+
+@pytest.mark.parametrize("bad,what", [({"slope": {"flat": 1.0, "max": 0.5}}, "costmap.slope"),
+                                      ({"window": "wide"}, "costmap.window"),
+                                      ({"weights": {"slope": -1.0}}, "costmap.weights.slope")])
+def test_bad_costmap_config(bad, what):
+    with pytest.raises(ConfigError) as info:
+        CostMap(hmap(np.zeros((50, 70))), OmegaConf.merge(CFG, bad))
+    assert info.value.what == what
+
+
+def test_picture_is_written(tmp_path):
+    xs, _ = grid()
+    z = np.where(xs >= 1.5, -0.3, 0.0)
+    hm = HeightMap(z=z, resolution=RES, start=(0.6, 1.0), goal_x=2.5, hole_below=-0.1)
+    out = write_terrain_picture(CostMap(hm, CFG), tmp_path / "run" / "terrain.png")
+    img = cv2.imread(str(out))
+    assert img is not None and img.shape[1] > img.shape[0] > 100
