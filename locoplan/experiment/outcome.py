@@ -23,7 +23,11 @@ class OutcomeMonitor:
         self.fall_angle = float(sim_cfg.fall_angle)
         self.max_time = float(sim_cfg.max_time)
         self.terrain = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "terrain")
-        self.feet = {robot.leg_index[leg].geom: leg for leg in robot.legs}
+        # Geom ids of the scene (the terrain shifts the robot's): look the feet up by name.
+        self.feet = {
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, robot.leg_index[leg].foot): leg
+            for leg in robot.legs
+        }
         body_geoms = []
         for g in range(m.ngeom):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""

@@ -26,8 +26,9 @@ class LegIndex:
     qpos: NDArray  # (3,) int
     qvel: NDArray  # (3,) int
     ctrl: NDArray  # (3,) int
-    site: int      # foot site id
-    geom: int      # foot geom id
+    site: int      # foot site id (the scene adds no sites: valid in the scene too)
+    geom: int      # foot geom id in the robot-only model (a scene shifts it: use `foot`)
+    foot: str      # name of the foot site and geom
 
 
 @dataclass(frozen=True)
@@ -120,6 +121,7 @@ def load_robot(cfg) -> RobotModel:
             np.array(acts),
             sid,
             gid,
+            site_name,
         )
     trunk = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, str(cfg.trunk_body))
     nominal_q = {leg: np.array(cfg.nominal_q[leg], dtype=float) for leg in legs}
