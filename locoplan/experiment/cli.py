@@ -1,0 +1,125 @@
+"""Typer commands ``sweep`` and ``report`` (registered on the app in locoplan/cli.py).
+
+Thin: parse options, call :func:`~locoplan.experiment.sweep.run_sweep` or
+:func:`~locoplan.experiment.report.write_report`, print. Bad input prints one line
+``error: <what>: <message>`` on stderr and exits 2; a sweep in which any trial ended as error,
+crashed or timeout exits 1 after listing them.
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from locoplan.errors import LocoplanError
+from locoplan.experiment.executors import DEFAULT_TRIAL_FN
+from locoplan.experiment.sweep import DEFAULT_TIMEOUT_S, SweepSummary
+
+MAX_LISTED = 20
+
+
+class Backend(str, Enum):
+    local = "local"
+    ray = "ray"
+
+
+def _fail(exc: LocoplanError) -> typer.Exit:
+    typer.echo(f"error: {exc.what}: {exc.message}", err=True)
+    return typer.Exit(exc.exit_code)
+
+
+def _print_summary(s: SweepSummary) -> None:
+    typer.echo(f"{s.total} trials ({s.resumed} already done, {s.ran} run): "
+               f"{s.successes} succeeded; results in {s.out_dir}/trials.csv", err=True)
+    if not s.failures:
+        return
+    typer.echo(f"{len(s.failures)} trials did not finish cleanly:", err=True)
+    for f in s.failures[:MAX_LISTED]:
+        point = " ".join(f"{k}={v}" for k, v in f.point.items())
+        typer.echo(f"  {f.status:<8} {f.trial_id}  {point}: {f.error}", err=True)
+    if len(s.failures) > MAX_LISTED:
+        typer.echo(f"  ... and {len(s.failures) - MAX_LISTED} more (see trials.csv)", err=True)
+
+
+def sweep(
+    overrides: Annotated[list[str] | None, typer.Argument(
+        help="Hydra overrides; comma-separated values form a grid, e.g. "
+             "planner=coupled,decoupled terrain.width=0.10,0.20")] = None,
+    name: Annotated[str | None, typer.Option(
+        help="Sweep name; output goes to results/sweeps/NAME (default: the preset's name)")] = None,
+    seeds: Annotated[int | None, typer.Option(
+        help="Run every grid point with seeds 0..K-1 (default: the preset's, else 1)")] = None,
+    jobs: Annotated[int | None, typer.Option(
+        help="Trials at once (local default: the number of cores; ray default: no cap)")] = None,
+    backend: Annotated[Backend, typer.Option(help="Where trials run")] = Backend.local,
+    address: Annotated[str | None, typer.Option(
+        help="Ray cluster address to join (e.g. ray://head:10001 or auto); "
+             "without it a local Ray starts")] = None,
+    resume: Annotated[bool, typer.Option(
+        "--resume", help="Continue the sweep in the output folder: skip every trial whose "
+                         "trial.json exists, run the rest")] = False,
+    retry_failed: Annotated[bool, typer.Option(
+        "--retry-failed", help="With --resume, also rerun trials recorded as error, crashed "
+                               "or timeout")] = False,
+    timeout: Annotated[float, typer.Option(
+        help="Wall-clock limit of one trial attempt, in seconds; 0 for none")] = DEFAULT_TIMEOUT_S,
+    retries: Annotated[int, typer.Option(
+        help="Rerun a trial that raised or crashed up to R more times")] = 0,
+    out: Annotated[Path | None, typer.Option(
+        help="Output folder (default results/sweeps/NAME)")] = None,
+    preset: Annotated[str | None, typer.Option(
+        help="A sweep from configs/sweep/: paper (coupled vs decoupled on stepping stones) or "
+             "gaps (success against gap width); OVERRIDES are added to it")] = None,
+    trial_fn: Annotated[str, typer.Option(
+        help="The trial function, module:function or file.py:function (advanced)")
+    ] = DEFAULT_TRIAL_FN,
+) -> None:
+    """Run a grid of trials over seeds, each in its own process; resumable."""
+    from locoplan.experiment.grid import load_preset, merge_overrides
+    from locoplan.experiment.store import SweepError
+    from locoplan.experiment.sweep import run_sweep
+
+    ovs = list(overrides or [])
+    try:
+        if retry_failed and not resume:
+            raise SweepError("--retry-failed", "only makes sense with --resume")
+        if preset is not None:
+            p = load_preset(preset)
+            ovs = merge_overrides(p.overrides, ovs)
+            name = name or p.name
+            seeds = seeds if seeds is not None else p.seeds
+        if name is None:
+            raise SweepError("--name", "a sweep needs a name (or a --preset)")
+        summary = run_sweep(
+            ovs, name, seeds if seeds is not None else 1, out_dir=out, jobs=jobs,
+            backend=backend.value, address=address, resume=resume, retry_failed=retry_failed,
+            timeout_s=timeout if timeout > 0 else None, retries=retries, trial_fn=trial_fn,
+        )
+    except LocoplanError as exc:
+        raise _fail(exc) from None
+    except KeyboardInterrupt:
+        typer.echo("interrupted: finished trials are kept; run the same command with --resume "
+                   "to run the rest", err=True)
+        raise typer.Exit(130) from None
+    _print_summary(summary)
+    if not summary.ok:
+        raise typer.Exit(1)
+
+
+def report(
+    sweep_dir: Annotated[Path, typer.Argument(
+        help="A sweep's output folder (holding sweep.yaml and the trial folders)")],
+    out: Annotated[Path | None, typer.Option(
+        help="Where to write report.md, report.csv and the plots (default: SWEEP_DIR)")] = None,
+) -> None:
+    """Summarize a sweep: success rate with 95 % Wilson interval, speed, failures, plots."""
+    from locoplan.experiment.report import write_report
+
+    try:
+        path = write_report(sweep_dir, out)
+    except LocoplanError as exc:
+        raise _fail(exc) from None
+    typer.echo(str(path))

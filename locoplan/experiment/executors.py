@@ -1,0 +1,314 @@
+"""Run trials in isolated worker processes: locally (a pool of J at a time) or as Ray tasks.
+
+Every attempt of every trial is a fresh ``python`` process (:func:`run_isolated`), on both
+backends, so that a trial that raises, segfaults, is killed by a signal or hangs past its timeout
+costs that trial only. The worker writes its result to a file; the parent classifies the outcome:
+
+=========  ==========================================================================
+status     meaning
+=========  ==========================================================================
+ok         the trial function returned a record (its own ``reason``: reached_goal, ...)
+error      the trial function raised (``error``: one line, ``traceback``: its tail)
+crashed    the worker died by a signal (``signal``) or exited without a result
+timeout    the worker ran past ``--timeout`` seconds and was killed
+=========  ==========================================================================
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from locoplan.experiment.store import SweepError, atomic_write_text, jsonable
+
+DEFAULT_TRIAL_FN = "locoplan.experiment.trial:run_trial"
+RETRIED = ("error", "crashed")
+# A worker killed by one of these was interrupted with the sweep (Ctrl-C, kill of the process
+# group): its trial is not finished and is not recorded, so that --resume runs it.
+INTERRUPTS = ("SIGINT", "SIGTERM", "SIGHUP")
+LOG_TAIL_BYTES = 64_000
+TRACEBACK_LINES = 15
+_BOOT = (
+    "import json,sys;s=json.load(open(sys.argv[1]));"
+    "sys.path[:0]=[p for p in s['sys_path'] if p not in sys.path];"
+    "from locoplan.experiment.executors import worker_main;worker_main(s)"
+)
+
+
+@dataclass(frozen=True)
+class TrialTask:
+    """Everything a worker needs to run one trial (picklable, for Ray)."""
+
+    trial_id: str
+    config_yaml: str
+    out_dir: str
+    trial_fn: str = DEFAULT_TRIAL_FN
+    timeout_s: float | None = None
+    retries: int = 0
+    sys_path: tuple[str, ...] = ()
+
+
+@dataclass
+class Outcome:
+    """A finished trial: its record (status, reason, ... fields) and the tail of the worker log."""
+
+    trial_id: str
+    record: dict[str, Any]
+    log: str = ""
+
+
+@dataclass
+class LiveProcesses:
+    """The worker processes running now, so that an interrupted sweep can kill them and start
+    no more (``stopped``)."""
+
+    procs: set[subprocess.Popen] = field(default_factory=set)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    stopped: bool = False
+
+    def start(self, args: list[str], **kwargs: Any) -> subprocess.Popen | None:
+        """Start a worker, or return None once :meth:`kill_all` has been called."""
+        with self.lock:
+            if self.stopped:
+                return None
+            p = subprocess.Popen(args, **kwargs)
+            self.procs.add(p)
+            return p
+
+    def discard(self, p: subprocess.Popen) -> None:
+        with self.lock:
+            self.procs.discard(p)
+
+    def kill_all(self) -> None:
+        with self.lock:
+            self.stopped = True
+            for p in self.procs:
+                if p.poll() is None:
+                    p.kill()
+
+
+def resolve_trial_fn(spec: str) -> Callable[..., Any]:
+    """Import ``module:function`` or ``path/to/file.py:function``; SweepError if impossible."""
+    mod_name, sep, fn_name = spec.rpartition(":")
+    if not sep or not mod_name or not fn_name:
+        raise SweepError(f"--trial-fn {spec}", "expected module:function or file.py:function")
+    try:
+        if mod_name.endswith(".py"):
+            import importlib.util
+
+            path = Path(mod_name).resolve()
+            name = "locoplan_trial_" + path.stem
+            sp = importlib.util.spec_from_file_location(name, path)
+            if sp is None or sp.loader is None or not path.is_file():
+                raise FileNotFoundError(f"no such file: {path}")
+            module = importlib.util.module_from_spec(sp)
+            sp.loader.exec_module(module)
+        else:
+            import importlib
+
+            module = importlib.import_module(mod_name)
+    except Exception as exc:  # noqa: BLE001 -- any import failure is the user's to see
+        raise SweepError(f"--trial-fn {spec}", f"cannot import: {type(exc).__name__}: {exc}") from None
+    fn = getattr(module, fn_name, None)
+    if not callable(fn):
+        raise SweepError(f"--trial-fn {spec}", f"'{mod_name}' has no function '{fn_name}'")
+    return fn
+
+
+def _set_parent_death_signal(parent_pid: int) -> None:
+    """On Linux, have the kernel SIGKILL this worker when its parent dies (no orphaned trials)."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+
+def worker_main(spec: dict[str, Any]) -> None:
+    """Entry point of a worker process: run the trial function, write its result file, exit."""
+    import faulthandler
+
+    _set_parent_death_signal(int(spec["parent_pid"]))
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # ignored stays ignored (nohup, &)
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+    faulthandler.enable()
+    from locoplan.config import load_yaml
+
+    try:
+        fn = resolve_trial_fn(spec["trial_fn"])
+        cfg = load_yaml(spec["config"])
+        result = fn(cfg, Path(spec["out_dir"]))
+        if not isinstance(result, dict):
+            raise TypeError(f"trial function returned {type(result).__name__}, expected a dict")
+        missing = [k for k in ("success", "reason") if k not in result]
+        if missing:
+            raise KeyError(f"trial function's result lacks {', '.join(missing)}")
+        public = {k: v for k, v in result.items() if not str(k).startswith("_")}  # "_": in-memory
+        out: dict[str, Any] = {"status": "ok", "result": public}
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 -- a trial that raises is recorded
+        lines = traceback.format_exc().rstrip().splitlines()
+        msg = " ".join(f"{type(exc).__name__}: {exc}".split())
+        out = {"status": "error", "error": msg, "traceback": "\n".join(lines[-TRACEBACK_LINES:])}
+    atomic_write_text(Path(spec["result"]), json.dumps(jsonable(out), allow_nan=False))
+
+
+def _tail(path: Path, n_bytes: int = LOG_TAIL_BYTES) -> str:
+    try:
+        with open(path, "rb") as f:
+            f.seek(max(0, f.seek(0, os.SEEK_END) - n_bytes))
+            return f.read().decode("utf-8", errors="replace")
+    except OSError:
+        return ""
+
+
+def _classify(rc: int, timed_out: bool, result: dict | None, log: str,
+              timeout_s: float | None) -> dict[str, Any]:
+    log_tail = "\n".join(log.rstrip().splitlines()[-TRACEBACK_LINES:])
+    if timed_out:
+        return {"status": "timeout", "success": False, "reason": "timeout",
+                "error": f"killed after {timeout_s:g} s (--timeout)"}
+    if rc == 0 and result and result.get("status") == "ok":
+        return {**result["result"], "status": "ok"}
+    if rc == 0 and result and result.get("status") == "error":
+        return {"status": "error", "success": False, "reason": "error",
+                "error": result.get("error", ""), "traceback": result.get("traceback", "")}
+    if rc < 0:
+        name = signal.Signals(-rc).name if -rc in signal.valid_signals() else str(-rc)
+        return {"status": "crashed", "success": False, "reason": "crashed", "signal": name,
+                "exit_code": rc, "error": f"worker died by signal {name}", "traceback": log_tail}
+    return {"status": "crashed", "success": False, "reason": "crashed", "signal": None,
+            "exit_code": rc, "error": f"worker exited with code {rc} without a result",
+            "traceback": log_tail}
+
+
+def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
+    """Run one attempt of ``task`` in a fresh Python process; never raises for the trial's faults.
+
+    The trial's artefact folder is ``task.out_dir`` when it exists where this runs, else a
+    temporary one (a remote Ray node without the shared sweep directory).
+    """
+    with tempfile.TemporaryDirectory(prefix="locoplan-trial-") as tmp_s:
+        tmp = Path(tmp_s)
+        out_dir = Path(task.out_dir) if Path(task.out_dir).is_dir() else tmp / "out"
+        out_dir.mkdir(exist_ok=True)
+        (tmp / "config.yaml").write_text(task.config_yaml, encoding="utf-8")
+        spec = {"trial_fn": task.trial_fn, "config": str(tmp / "config.yaml"),
+                "out_dir": str(out_dir), "result": str(tmp / "result.json"),
+                "sys_path": list(task.sys_path), "parent_pid": os.getpid()}
+        (tmp / "spec.json").write_text(json.dumps(spec), encoding="utf-8")
+        t0 = time.monotonic()
+        timed_out = False
+        with open(tmp / "log.txt", "wb") as log:
+            live = live if live is not None else LiveProcesses()
+            proc = live.start([sys.executable, "-c", _BOOT, str(tmp / "spec.json")],
+                              stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
+            if proc is None:
+                return Outcome(task.trial_id, {"status": "interrupted"})
+            try:
+                rc = proc.wait(timeout=task.timeout_s)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                rc = proc.wait()
+                timed_out = True
+            finally:
+                live.discard(proc)
+        elapsed = time.monotonic() - t0
+        try:
+            result = json.loads((tmp / "result.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            result = None
+        log_text = _tail(tmp / "log.txt")
+    record = _classify(rc, timed_out, result, log_text, task.timeout_s)
+    record["worker_s"] = round(elapsed, 3)
+    return Outcome(task.trial_id, record, log_text)
+
+
+def run_with_retries(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
+    """Run ``task``, again up to ``task.retries`` times while it ends as error or crashed."""
+    for attempt in range(1, task.retries + 2):
+        out = run_isolated(task, live)
+        out.record["attempts"] = attempt
+        if is_interrupted(out.record):
+            out.record["status"] = "interrupted"
+        if out.record["status"] not in RETRIED:
+            break
+    return out
+
+
+def is_interrupted(record: dict[str, Any]) -> bool:
+    """Whether the attempt was cut short by the sweep's own interruption (not a trial outcome)."""
+    return record.get("status") == "interrupted" or (
+        record.get("status") == "crashed" and record.get("signal") in INTERRUPTS)
+
+
+def iter_local(tasks: Sequence[TrialTask], jobs: int) -> Iterator[Outcome]:
+    """Run ``tasks`` with at most ``jobs`` worker processes at once; yield outcomes as they end."""
+    live = LiveProcesses()
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="trial")
+    try:
+        futures = [pool.submit(run_with_retries, t, live) for t in tasks]
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+        live.kill_all()
+
+
+def iter_ray(tasks: Sequence[TrialTask], jobs: int | None,
+             address: str | None) -> Iterator[Outcome]:
+    """Run ``tasks`` as Ray tasks (1 CPU each; each still spawns its own worker process).
+
+    Joins the cluster at ``address`` or starts a local Ray (``jobs`` CPUs); a Ray already
+    initialised in this process is used as it is. At most ``jobs`` tasks are in flight when given.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise SweepError("--backend ray", "Ray is not installed: pip install 'locoplan[ray]'") from None
+    started = not ray.is_initialized()
+    if started:
+        if address:
+            ray.init(address=address, include_dashboard=False)
+        else:
+            ray.init(num_cpus=jobs, include_dashboard=False)
+    remote = ray.remote(num_cpus=1, max_retries=0)(run_with_retries)
+    queue = list(tasks)
+    limit = jobs or len(queue) or 1
+    pending: dict[Any, TrialTask] = {}
+    try:
+        while queue or pending:
+            while queue and len(pending) < limit:
+                t = queue.pop(0)
+                pending[remote.remote(t)] = t
+            done, _ = ray.wait(list(pending), num_returns=1)
+            t = pending.pop(done[0])
+            try:
+                out = ray.get(done[0])
+            except Exception as exc:  # noqa: BLE001 -- a lost task or node is a crashed trial
+                msg = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
+                out = Outcome(t.trial_id, {"status": "crashed", "success": False,
+                                           "reason": "crashed", "signal": None, "error": msg,
+                                           "attempts": 1})
+            yield out
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        if started:
+            ray.shutdown()

@@ -1,0 +1,222 @@
+"""Turn a sweep's trials into report.csv, report.md and PNG plots.
+
+One row per grid point (every swept key except ``seed`` and ``planner``) and planner: trials,
+success rate with its 95 % Wilson score interval, speed over the successful trials, counts per
+failure reason, replanning time, real-time factor. Then coupled versus decoupled in the paper's
+terms: the difference in success (percentage points) and the ratio of mean speeds.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from locoplan.experiment import store
+from locoplan.experiment.store import SweepError
+
+Z95 = 1.959963984540054  # two-sided 95 % standard normal quantile
+FAILURES = ("fell", "stepped_in_gap", "timeout", "diverged", "error", "crashed", "wall_timeout")
+# The paper's figures (reference/paper.md section 8): T-RO Table I, simulation, speed [cm/s].
+PAPER_SPEEDS_CMPS = (("stepping stones", 11.16, 6.29), ("pallet", 9.23, 6.92),
+                     ("stairs", 12.79, 11.26), ("gap", 12.76, 9.00))
+
+
+def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion: (low, high) in [0, 1]; NaNs for 0 trials."""
+    if trials <= 0:
+        return math.nan, math.nan
+    p = successes / trials
+    denom = 1.0 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denom
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def trials_frame(sweep_dir: Path) -> tuple[pd.DataFrame, list[str]]:
+    """All finished trials of a sweep (one row each, as in trials.csv) and the swept keys."""
+    records = store.load_records(sweep_dir)
+    if not records:
+        raise SweepError(str(sweep_dir), "holds no finished trials (no */trial.json)")
+    swept = list((store.read_sweep_yaml(sweep_dir).get("grid") or {}).get("swept") or {})
+    columns, rows = store.table_rows(records, swept)
+    df = pd.DataFrame(rows, columns=columns)
+    keys = columns[: columns.index("seed")]
+    return df, keys
+
+
+def _outcome(row: pd.Series) -> str:
+    status = row.get("status", "ok")
+    if status == "ok" or pd.isna(status):
+        return str(row.get("reason"))
+    return "wall_timeout" if status == "timeout" else str(status)
+
+
+def _median(s: pd.Series) -> float:
+    s = pd.to_numeric(s, errors="coerce").dropna()
+    return float(s.median()) if len(s) else math.nan
+
+
+def summarize(df: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
+    """One row per grid point and planner (see the module docstring for the columns)."""
+    df = df.copy()
+    df["planner"] = df["planner"].fillna("-") if "planner" in df else "-"
+    df["_outcome"] = df.apply(_outcome, axis=1)
+    df["_success"] = df["success"].map(lambda v: v is True or v == "True" or v == 1)
+    by = [*grid_keys, "planner"]
+    seen = [o for o in df.loc[~df["_success"], "_outcome"].unique() if o not in FAILURES]
+    rows = []
+    for key, g in df.groupby(by, sort=True, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        n, k = len(g), int(g["_success"].sum())
+        lo, hi = wilson_interval(k, n)
+        v = pd.to_numeric(g.loc[g["_success"], "mean_velocity_mps"]
+                          if "mean_velocity_mps" in g else pd.Series(dtype=float),
+                          errors="coerce").dropna()
+        ok = g[g["status"] == "ok"] if "status" in g else g
+        row: dict[str, Any] = dict(zip(by, key, strict=True))
+        row |= {"trials": n, "successes": k, "success_rate": k / n,
+                "success_ci_low": lo, "success_ci_high": hi,
+                "mean_velocity_mps": float(v.mean()) if len(v) else math.nan,
+                "std_velocity_mps": float(v.std(ddof=1)) if len(v) > 1 else math.nan}
+        fails = g.loc[~g["_success"], "_outcome"].value_counts()
+        row |= {f"n_{o}": int(fails.get(o, 0)) for o in (*FAILURES, *seen)}
+        for col in ("planning_ms_p50", "planning_ms_p95", "real_time_factor"):
+            row[col] = _median(ok[col]) if col in ok else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _pick_pair(planners: list[str]) -> tuple[str, str] | None:
+    dec = [p for p in planners if "decoupled" in p]
+    cou = [p for p in planners if "coupled" in p and "decoupled" not in p]
+    return (cou[0], dec[0]) if len(dec) == 1 and len(cou) == 1 else None
+
+
+def compare(summary: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
+    """Coupled vs decoupled per grid point: success points (difference in percentage points of
+    success rate) and speed ratio (coupled / decoupled mean speed of successful trials)."""
+    pair = _pick_pair(sorted(summary["planner"].astype(str).unique()))
+    if pair is None:
+        return pd.DataFrame()
+    c, d = (summary[summary["planner"] == p].assign(_all=0) for p in pair)
+    j = c.merge(d, on=[*grid_keys, "_all"], how="inner", suffixes=("_c", "_d"))
+    out = pd.DataFrame({
+        **{k: j[k] for k in grid_keys}, "coupled": pair[0], "decoupled": pair[1],
+        "success_rate_coupled": j["success_rate_c"], "success_rate_decoupled": j["success_rate_d"],
+        "success_points": 100.0 * (j["success_rate_c"] - j["success_rate_d"]),
+        "velocity_cmps_coupled": 100.0 * j["mean_velocity_mps_c"],
+        "velocity_cmps_decoupled": 100.0 * j["mean_velocity_mps_d"],
+        "speed_ratio": j["mean_velocity_mps_c"] / j["mean_velocity_mps_d"],
+    })
+    return out
+
+
+def _numeric(df: pd.DataFrame, key: str) -> bool:
+    vals = df[key].dropna()
+    return len(vals) > 0 and pd.to_numeric(vals, errors="coerce").notna().all()
+
+
+def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
+    """PNGs of success rate (with Wilson interval) and speed against each numeric swept key,
+    one line per planner (and per value of the other swept keys); bars when none is numeric."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    numeric = [k for k in grid_keys if _numeric(summary, k)]
+    for key in numeric or [None]:
+        fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(10, 4))
+        others = [k for k in grid_keys if k != key]
+        for label, g in summary.groupby([*others, "planner"], dropna=False, sort=True):
+            label = " ".join(map(str, label if isinstance(label, tuple) else (label,)))
+            if key is None:
+                x: Any = [label]
+            else:
+                g = g.assign(_x=pd.to_numeric(g[key])).sort_values("_x")
+                x = g["_x"]
+            err = [g["success_rate"] - g["success_ci_low"], g["success_ci_high"] - g["success_rate"]]
+            kind = ax_s.bar if key is None else ax_s.errorbar
+            opts = {"marker": "o", "capsize": 3} if key is not None else {}
+            kind(x, g["success_rate"], yerr=err, label=label, **opts)
+            vkind = ax_v.bar if key is None else ax_v.errorbar
+            vkind(x, 100 * g["mean_velocity_mps"], yerr=100 * g["std_velocity_mps"].fillna(0),
+                  label=label, **opts)
+        ax_s.set(ylabel="success rate (95 % Wilson interval)", ylim=(0, 1.05))
+        ax_v.set(ylabel="mean speed of successes [cm/s] (± std)")
+        for ax in (ax_s, ax_v):
+            ax.set_xlabel(key or "planner")
+            ax.grid(alpha=0.3)
+        ax_s.legend(fontsize=8)
+        fig.tight_layout()
+        name = re.sub(r"[^A-Za-z0-9_.]+", "_", key) if key else "planners"
+        path = out / f"plot_{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return "-" if math.isnan(v) else f"{v:.3g}"
+    return str(v)
+
+
+def md_table(df: pd.DataFrame) -> str:
+    """A GitHub-flavoured markdown table of ``df`` (floats to 3 significant digits)."""
+    head = "| " + " | ".join(map(str, df.columns)) + " |"
+    rule = "|" + "|".join("---" for _ in df.columns) + "|"
+    body = ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join([head, rule, *body])
+
+
+def write_report(sweep_dir: Path, out: Path | None = None) -> Path:
+    """Write report.csv, report.md and plot_*.png for the sweep in ``sweep_dir``; returns
+    report.md's path. Raises SweepError when the folder holds no finished trial."""
+    sweep_dir = Path(sweep_dir)
+    if not sweep_dir.is_dir():
+        raise SweepError(str(sweep_dir), "no such sweep folder")
+    out = Path(out) if out is not None else sweep_dir
+    out.mkdir(parents=True, exist_ok=True)
+    df, keys = trials_frame(sweep_dir)
+    grid_keys = [k for k in keys if k != "planner"]
+    summary = summarize(df, grid_keys)
+    store.atomic_write_text(out / "report.csv", summary.to_csv(index=False))
+    comp = compare(summary, grid_keys)
+    plots = plot(summary, grid_keys, out)
+    meta = store.read_sweep_yaml(sweep_dir)
+    git = meta.get("git") or {}
+    status = df["status"].value_counts().to_dict() if "status" in df else {}
+    overrides = " ".join(meta.get("overrides", [])) or "-"
+    dirty = " (dirty)" if git.get("dirty") else ""
+    counts = ", ".join(f"{v} {k}" for k, v in status.items())
+    lines = [f"# Sweep report: {meta.get('name', sweep_dir.name)}", "",
+             f"- overrides: `{overrides}`, seeds 0..{int(meta.get('seeds', 1)) - 1}",
+             f"- commit: `{git.get('commit')}`{dirty}; started {meta.get('started', '-')}",
+             f"- trials: {len(df)} ({counts})", "",
+             "## Results per grid point and planner", "",
+             ("Success rate over all trials (error, crashed and timeout count as failures); "
+              "speed over successful trials."), "", md_table(summary), ""]
+    if not comp.empty:
+        paper = "; ".join(f"{t} {c} vs {d} (ratio {c / d:.2f})" for t, c, d in PAPER_SPEEDS_CMPS)
+        lines += ["## Coupled versus decoupled", "",
+                  ("success_points: coupled minus decoupled success rate [percentage points]; "
+                   "speed_ratio: coupled / decoupled mean speed of successful trials."), "",
+                  md_table(comp), "",
+                  (f"Paper (T-RO Table I, simulation, cm/s, coupled vs decoupled): {paper}. "
+                   "ICRA 2017: stepping stones 90 % vs W15's 60 % (+30 points)."), ""]
+    bad = df[df["status"] != "ok"] if "status" in df else df.iloc[:0]
+    if len(bad):
+        lines += ["## Trials that did not finish cleanly", ""]
+        lines += [f"- `{r.trial_id}` {r.status}: {r.error}" for r in bad.head(50).itertuples()]
+        lines.append("")
+    lines += ["## Plots", "", *(f"![{p.stem}]({p.name})" for p in plots), ""]
+    path = out / "report.md"
+    store.atomic_write_text(path, "\n".join(lines))
+    return path

@@ -1,0 +1,244 @@
+"""A sweep's files on disk: trial folders, atomic writes, trial.json records and trials.csv.
+
+Layout of a sweep directory::
+
+    sweep.yaml                 the grid, the resolved base config, git commit, package versions
+    trials.csv                 one row per finished trial (rebuilt from every trial.json)
+    <tag>-<hash>/config.yaml   the trial's resolved config (written before the trial starts)
+    <tag>-<hash>/trial.json    the trial's record (written last, atomically: it marks "finished")
+    <tag>-<hash>/log.txt       the tail of the worker's stdout and stderr
+
+``<hash>`` is the first 12 hex digits of the SHA-1 of the resolved config (YAML, sorted keys) and
+the seed; ``<tag>`` is a short readable label from the swept values. Lookup is by ``<hash>`` only.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import tempfile
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+from omegaconf import DictConfig, OmegaConf
+
+from locoplan.errors import LocoplanError
+
+HASH_LEN = 12
+TRIAL_JSON = "trial.json"
+CONFIG_YAML = "config.yaml"
+SWEEP_YAML = "sweep.yaml"
+TRIALS_CSV = "trials.csv"
+LOG_TXT = "log.txt"
+# Columns that lead trials.csv, in this order, after the swept keys.
+LEAD_COLUMNS = ("trial_id", "status", "success", "reason")
+
+
+class SweepError(LocoplanError):
+    """A sweep directory or option that cannot be used (exit code 2)."""
+
+
+def config_hash(cfg: DictConfig, seed: int) -> str:
+    """First 12 hex digits of SHA-1 over the resolved config (YAML, sorted keys) and the seed."""
+    text = yaml.safe_dump(OmegaConf.to_container(cfg, resolve=True), sort_keys=True)
+    return hashlib.sha1(f"{text}\nseed={int(seed)}\n".encode()).hexdigest()[:HASH_LEN]
+
+
+def trial_tag(values: Mapping[str, Any], seed: int) -> str:
+    """A short readable folder prefix from the swept values, e.g. ``coupled_0.15-s3``."""
+    parts = [re.sub(r"[^A-Za-z0-9.]+", "", str(v)) for v in values.values()]
+    tag = "_".join(p for p in parts if p)[:40]
+    return f"{tag}-s{int(seed)}" if tag else f"s{int(seed)}"
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file in the same folder, fsync it, then rename over ``path``.
+
+    A reader (or a resumed sweep after SIGKILL) sees either the old file or the whole new one.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.fchmod(fd, 0o644)
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` as strict JSON data: numpy scalars and arrays become Python ones, NaN/inf None."""
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        return jsonable(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    return str(value)
+
+
+def to_json(record: Mapping[str, Any]) -> str:
+    return json.dumps(jsonable(record), indent=2, allow_nan=False) + "\n"
+
+
+def index_trials(sweep_dir: Path) -> dict[str, Path]:
+    """Hash -> trial folder, for every folder in ``sweep_dir`` named ``<tag>-<hash>``."""
+    out: dict[str, Path] = {}
+    if not sweep_dir.is_dir():
+        return out
+    for p in sweep_dir.iterdir():
+        h = p.name.rsplit("-", 1)[-1]
+        if p.is_dir() and len(h) == HASH_LEN and re.fullmatch(r"[0-9a-f]+", h):
+            out[h] = p
+    return out
+
+
+def read_record(trial_dir: Path) -> dict[str, Any] | None:
+    """The trial's record, or None when it has not finished (no or unreadable trial.json)."""
+    try:
+        data = json.loads((trial_dir / TRIAL_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def write_config(trial_dir: Path, cfg_yaml: str) -> None:
+    trial_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(trial_dir / CONFIG_YAML, cfg_yaml)
+
+
+def write_record(trial_dir: Path, record: Mapping[str, Any], log: str = "") -> None:
+    """Write log.txt, then trial.json (last: its presence means the trial finished)."""
+    trial_dir.mkdir(parents=True, exist_ok=True)
+    if log:
+        atomic_write_text(trial_dir / LOG_TXT, log)
+    atomic_write_text(trial_dir / TRIAL_JSON, to_json(record))
+
+
+def load_records(sweep_dir: Path) -> list[dict[str, Any]]:
+    """Every finished trial's record in ``sweep_dir``, sorted by trial id."""
+    recs = [read_record(p) for _, p in sorted(index_trials(sweep_dir).items())]
+    return sorted((r for r in recs if r is not None), key=lambda r: str(r.get("trial_id", "")))
+
+
+def table_rows(records: Iterable[Mapping[str, Any]],
+               swept_keys: Sequence[str] = ()) -> tuple[list[str], list[dict[str, Any]]]:
+    """Columns and rows of trials.csv: swept keys (``point`` expanded), seed, then every field.
+
+    Columns: ``swept_keys`` in grid order (then any other point key seen), ``seed``, the
+    :data:`LEAD_COLUMNS`, then every other record field in first-seen order. A swept key wins over
+    a record field of the same name.
+    """
+    records = list(records)
+    point_keys: list[str] = [k for k in swept_keys if k != "seed"]
+    fields: list[str] = []
+    rows = []
+    for r in records:
+        point = dict(r.get("point") or {})
+        for k in point:
+            if k not in point_keys and k != "seed":
+                point_keys.append(k)
+        row = {k: v for k, v in r.items() if k != "point"}
+        row.update(point)
+        for k in row:
+            if k not in fields:
+                fields.append(k)
+        rows.append(row)
+    lead = [*point_keys, "seed", *LEAD_COLUMNS]
+    rows.sort(key=lambda row: tuple(_sort_key(row.get(k)) for k in (*point_keys, "seed")))
+    columns = lead + [f for f in fields if f not in lead]
+    return columns, rows
+
+
+def write_trials_csv(sweep_dir: Path, records: Iterable[Mapping[str, Any]],
+                     swept_keys: Sequence[str] = ()) -> Path:
+    """Write ``trials.csv`` atomically; nested values (lists, mappings) are stored as JSON."""
+    import csv
+    import io
+
+    columns, rows = table_rows(records, swept_keys)
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for row in rows:
+        w.writerow({k: _cell(row.get(k)) for k in columns})
+    path = sweep_dir / TRIALS_CSV
+    atomic_write_text(path, buf.getvalue())
+    return path
+
+
+def _sort_key(v: Any) -> tuple[int, float, str]:
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return (0, float(v), "")
+    return (1, 0.0, "" if v is None else str(v))
+
+
+def _cell(v: Any) -> Any:
+    if v is None:
+        return ""
+    if isinstance(v, (dict, list)):
+        return json.dumps(v, sort_keys=True)
+    return v
+
+
+def read_sweep_yaml(sweep_dir: Path) -> dict[str, Any]:
+    path = sweep_dir / SWEEP_YAML
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError:
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def write_sweep_yaml(sweep_dir: Path, meta: Mapping[str, Any]) -> None:
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    text = yaml.safe_dump(jsonable(meta), sort_keys=False, allow_unicode=True)
+    atomic_write_text(sweep_dir / SWEEP_YAML, text)
+
+
+def git_commit(start: Path | None = None) -> dict[str, Any]:
+    """``{"commit": sha, "dirty": bool}`` of the git checkout holding locoplan, or nulls."""
+    import subprocess
+
+    here = Path(start) if start else Path(__file__).resolve().parent
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                             text=True, timeout=10, check=True).stdout.strip()
+        st = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                            capture_output=True, text=True, timeout=10, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
+    return {"commit": sha, "dirty": bool(st.strip())}
+
+
+def package_versions() -> dict[str, str | None]:
+    """Versions of Python, locoplan and the packages that change a trial's numbers."""
+    import platform
+    from importlib import metadata
+
+    names = ("locoplan", "numpy", "scipy", "mujoco", "pin", "cma", "piqp",
+             "opencv-python-headless", "hydra-core", "omegaconf", "pandas", "ray")
+    out: dict[str, str | None] = {"python": platform.python_version()}
+    for n in names:
+        try:
+            out[n] = metadata.version(n)
+        except metadata.PackageNotFoundError:
+            out[n] = None
+    if out["locoplan"] is None:  # a source checkout that is not installed
+        import locoplan
+
+        out["locoplan"] = f"{locoplan.__version__} (not installed)"
+    return out

@@ -1,0 +1,240 @@
+"""Run a grid of trials x seeds, resumably, and keep every finished trial on disk.
+
+The composition root of the sweep: expand the grid (grid.py), compose and validate every point's
+config before anything is written, skip the trials already finished (store.py), run the rest in
+isolated workers (executors.py) and record each one as it ends.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import re
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from omegaconf import DictConfig, OmegaConf
+
+from locoplan.config import compose_config, to_yaml, with_values
+from locoplan.experiment import store
+from locoplan.experiment.executors import (
+    DEFAULT_TRIAL_FN,
+    Outcome,
+    TrialTask,
+    iter_local,
+    iter_ray,
+    resolve_trial_fn,
+)
+from locoplan.experiment.grid import Grid, expand_grid, seed_override
+from locoplan.experiment.progress import Progress
+from locoplan.experiment.store import SweepError
+
+BACKENDS = ("local", "ray")
+DEFAULT_TIMEOUT_S = 900.0
+CSV_EVERY_S = 2.0
+
+
+@dataclass(frozen=True)
+class PlannedTrial:
+    """One (grid point, seed): its hash id, folder name, resolved config and swept values."""
+
+    trial_id: str
+    dirname: str
+    config_yaml: str
+    point: dict[str, Any]
+    planner: str | None
+
+
+@dataclass(frozen=True)
+class TrialFailure:
+    trial_id: str
+    point: dict[str, Any]
+    status: str
+    error: str
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep did. ``failures``: trials of this grid whose status is not ``ok``."""
+
+    out_dir: Path
+    total: int
+    resumed: int
+    ran: int
+    successes: int
+    failures: tuple[TrialFailure, ...]
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+
+def _container(cfg: DictConfig) -> dict[str, Any]:
+    data = OmegaConf.to_container(cfg, resolve=True)
+    assert isinstance(data, dict)
+    return data
+
+
+def _seed_configs(point_overrides: Sequence[str], seeds: int,
+                  compose: Callable[[list[str]], DictConfig]) -> list[DictConfig]:
+    """The point's config for seeds 0..K-1. Composes twice and derives the rest by setting
+    ``seed``, unless some other value depends on the seed (then every seed is composed)."""
+    first = compose([*point_overrides, seed_override(0)])
+    if seeds == 1:
+        return [first]
+    second = compose([*point_overrides, seed_override(1)])
+    a, b = _container(first), _container(second)
+    a.pop("seed", None)
+    b.pop("seed", None)
+    if a != b:
+        rest = [compose([*point_overrides, seed_override(s)]) for s in range(2, seeds)]
+        return [first, second, *rest]
+    return [first, second, *(with_values(first, seed=s) for s in range(2, seeds))]
+
+
+def plan_trials(grid: Grid, seeds: int,
+                compose: Callable[[list[str]], DictConfig] = compose_config) -> list[PlannedTrial]:
+    """Compose every trial's config (raising ConfigError on the first bad point), seed-major:
+    all points with seed 0, then all with seed 1, ... so that early results cover the grid."""
+    per_point = [_seed_configs(p.overrides, seeds, compose) for p in grid.points]
+    out: list[PlannedTrial] = []
+    seen: dict[str, dict[str, Any]] = {}
+    for s in range(seeds):
+        for point, cfgs in zip(grid.points, per_point, strict=True):
+            cfg = cfgs[s]
+            values = {**point.as_dict(), "seed": s}
+            h = store.config_hash(cfg, s)
+            planner = OmegaConf.select(cfg, "planner.name", default=None)
+            if planner is None and "planner" in values:
+                planner = str(values["planner"])
+            if h in seen:
+                raise SweepError(f"point {values}", f"composes the same config as {seen[h]} "
+                                 "(a value given twice?)")
+            seen[h] = values
+            out.append(PlannedTrial(h, f"{store.trial_tag(point.as_dict(), s)}-{h}",
+                                    to_yaml(cfg), values, planner))
+    return out
+
+
+def _check_options(name: str, seeds: int, jobs: int | None, backend: str, address: str | None,
+                   timeout_s: float | None, retries: int) -> None:
+    if not re.fullmatch(r"[A-Za-z0-9_.][A-Za-z0-9_.-]*", name):
+        raise SweepError(f"--name {name}", "use letters, digits, '_', '-' and '.' only")
+    if seeds < 1:
+        raise SweepError(f"--seeds {seeds}", "expected at least 1 seed")
+    if jobs is not None and jobs < 1:
+        raise SweepError(f"--jobs {jobs}", "expected at least 1 job")
+    if backend not in BACKENDS:
+        raise SweepError(f"--backend {backend}", f"expected one of {', '.join(BACKENDS)}")
+    if address and backend != "ray":
+        raise SweepError(f"--address {address}", "joining a cluster needs --backend ray")
+    if timeout_s is not None and timeout_s <= 0:
+        raise SweepError(f"--timeout {timeout_s}", "expected a positive number of seconds")
+    if retries < 0:
+        raise SweepError(f"--retries {retries}", "expected 0 or more")
+
+
+def _meta(name: str, grid: Grid, seeds: int, base_cfg: DictConfig, n_trials: int,
+          settings: dict[str, Any], previous: dict[str, Any]) -> dict[str, Any]:
+    runs = list(previous.get("previous_runs") or [])
+    if previous:
+        runs.append({k: previous.get(k) for k in ("started", "overrides", "seeds", "git")})
+    return {
+        "name": name,
+        "started": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "overrides": list(grid.overrides),
+        "seeds": seeds,
+        "grid": {"base_overrides": list(grid.base_overrides),
+                 "swept": {k: list(v) for k, v in grid.swept},
+                 "points": len(grid.points), "trials": n_trials},
+        **settings,
+        "git": store.git_commit(),
+        "versions": store.package_versions(),
+        "base_config": _container(base_cfg),
+        "previous_runs": runs,
+    }
+
+
+def run_sweep(
+    overrides: Sequence[str], name: str, seeds: int, *, out_dir: Path | None = None,
+    jobs: int | None = None, backend: str = "local", address: str | None = None,
+    resume: bool = False, retry_failed: bool = False, timeout_s: float | None = DEFAULT_TIMEOUT_S,
+    retries: int = 0, trial_fn: str = DEFAULT_TRIAL_FN, progress: TextIO | None = None,
+) -> SweepSummary:
+    """Run every grid point of ``overrides`` with seeds 0..``seeds``-1 and record the trials.
+
+    Writes into ``out_dir`` (default ``results/sweeps/<name>``). ``resume`` skips trials whose
+    trial.json exists (``retry_failed`` also reruns those with status error/crashed/timeout);
+    without ``resume`` a directory that already holds a sweep is refused. ``timeout_s`` [s]
+    bounds one attempt's wall time; ``retries`` reruns error/crashed attempts. ``trial_fn`` is
+    ``module:function`` (or ``file.py:function``), imported inside each worker process.
+    Raises a LocoplanError (ConfigError, SweepError) before writing anything on bad input.
+    """
+    _check_options(name, seeds, jobs, backend, address, timeout_s, retries)
+    grid = expand_grid(overrides)
+    base_cfg = compose_config([*grid.base_overrides, seed_override(0)])
+    planned = plan_trials(grid, seeds)
+    resolve_trial_fn(trial_fn)
+    out = Path(out_dir) if out_dir is not None else Path("results") / "sweeps" / name
+    existing = store.index_trials(out)
+    previous = store.read_sweep_yaml(out)
+    if (existing or previous) and not resume:
+        raise SweepError(str(out), "already holds a sweep; pass --resume to continue it "
+                         "(or choose another --name/--out)")
+
+    settings = {"trial_fn": trial_fn, "backend": backend, "jobs": jobs,
+                "timeout_s": timeout_s, "retries": retries}
+    store.write_sweep_yaml(out, _meta(name, grid, seeds, base_cfg, len(planned), settings,
+                                      previous))
+    records = {r["trial_id"]: r for r in store.load_records(out) if "trial_id" in r}
+    sys_path = tuple(os.getcwd() if p == "" else p for p in sys.path)
+    tasks, by_id = [], {}
+    for t in planned:
+        by_id[t.trial_id] = t
+        old = records.get(t.trial_id)
+        if old is not None and (not retry_failed or old.get("status") == "ok"):
+            continue
+        tdir = existing.get(t.trial_id, out / t.dirname)
+        store.write_config(tdir, t.config_yaml)
+        tasks.append(TrialTask(t.trial_id, t.config_yaml, str(tdir.resolve()), trial_fn,
+                               timeout_s, retries, sys_path))
+    to_run = {k.trial_id for k in tasks}
+    kept = [records[t.trial_id] for t in planned if t.trial_id not in to_run]
+    bar = Progress(total=len(planned), resumed=len(kept), stream=progress, label=name,
+                   resumed_successes=sum(bool(r.get("success")) for r in kept))
+    bar.draw()
+    last_csv = time.monotonic()
+    outcomes: Iterator[Outcome] = (
+        iter_local(tasks, jobs or os.cpu_count() or 1) if backend == "local"
+        else iter_ray(tasks, jobs, address)
+    ) if tasks else iter(())
+    try:
+        for oc in outcomes:
+            t = by_id[oc.trial_id]
+            if oc.record.get("status") == "interrupted":
+                continue  # not finished: stays pending for --resume
+            rec = {"trial_id": t.trial_id, "point": t.point, **oc.record}
+            rec.setdefault("seed", t.point["seed"])
+            rec.setdefault("planner", t.planner)
+            store.write_record(existing.get(t.trial_id, out / t.dirname), rec, oc.log)
+            records[t.trial_id] = rec
+            bar.update(rec)
+            if time.monotonic() - last_csv > CSV_EVERY_S:
+                store.write_trials_csv(out, records.values(), grid.swept_keys)
+                last_csv = time.monotonic()
+    finally:
+        bar.close()
+        store.write_trials_csv(out, store.load_records(out), grid.swept_keys)
+
+    mine = [records[t.trial_id] for t in planned if t.trial_id in records]
+    failures = tuple(
+        TrialFailure(r["trial_id"], dict(r.get("point") or {}), str(r.get("status")),
+                     str(r.get("error", "")))
+        for r in mine if r.get("status") != "ok"
+    )
+    return SweepSummary(out, len(planned), len(kept), len(tasks),
+                        sum(bool(r.get("success")) for r in mine), failures)

@@ -1,0 +1,87 @@
+"""The ``sweep`` and ``report`` commands: exit codes, one-line errors, the failure summary."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sweep_trials as st
+
+from locoplan.experiment.cli import report, sweep
+from locoplan.experiment.grid import load_preset
+
+
+@pytest.fixture
+def configs(tmp_path, monkeypatch):
+    root = st.make_config_tree(tmp_path / "configs")
+    monkeypatch.setattr("locoplan.config.configs_dir", lambda: root)
+    return root
+
+
+@pytest.fixture
+def cli():
+    app = typer.Typer()
+    app.command()(sweep)
+    app.command()(report)
+    runner = CliRunner()
+    return lambda *args: runner.invoke(app, [str(a) for a in args])
+
+
+def test_bad_override_prints_one_line_and_exits_2_writing_nothing(configs, cli, tmp_path):
+    out = tmp_path / "x"
+    r = cli("sweep", "terrain=gap", "terrain.width=0.1,wide", "--name", "x", "--out", out,
+            "--trial-fn", st.fn("fake"))
+    assert r.exit_code == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: override 'terrain.width=wide': ")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args", [["--seeds", "0"], ["--jobs", "0"], ["--retry-failed"],
+                                  ["--backend", "ray", "--trial-fn", "nomodule:fn"],
+                                  ["--address", "auto"], ["--preset", "nosuch"]])
+def test_bad_options_exit_2(configs, cli, tmp_path, args):
+    r = cli("sweep", "--name", "x", "--out", tmp_path / "x", *args)
+    assert r.exit_code == 2 and r.stderr.startswith("error: ")
+    assert not (tmp_path / "x").exists()
+
+
+def test_sweep_with_failed_trials_exits_1_and_lists_them(configs, cli, tmp_path):
+    out = tmp_path / "f"
+    r = cli("sweep", "terrain=gap", "--name", "f", "--seeds", "3", "--jobs", "2", "--out", out,
+            "--trial-fn", st.fn("by_seed"))
+    assert r.exit_code == 1, r.output
+    assert "2 trials did not finish cleanly" in r.stderr
+    listed = [ln.split() for ln in r.stderr.splitlines() if ln.startswith("  ")]
+    assert [(w[0], w[2]) for w in listed] == [("error", "seed=1:"), ("crashed", "seed=2:")]
+    assert "ValueError: boom at seed 1" in r.stderr and "died by signal SIGKILL" in r.stderr
+    r = cli("report", out)
+    assert r.exit_code == 0, r.output
+    assert Path(r.stdout.strip()) == out / "report.md"
+    r = cli("sweep", "terrain=gap", "--name", "f", "--seeds", "3", "--out", out)
+    assert r.exit_code == 2 and "--resume" in r.stderr  # refuses to overwrite
+
+
+def test_clean_sweep_exits_0(configs, cli, tmp_path):
+    r = cli("sweep", "planner=coupled,decoupled", "--name", "ok", "--seeds", "2",
+            "--out", tmp_path / "ok", "--trial-fn", st.fn("fake"))
+    assert r.exit_code == 0, r.output
+    assert "4 trials (0 already done, 4 run)" in r.stderr
+
+
+def test_report_of_a_folder_without_trials_exits_2(cli, tmp_path):
+    r = cli("report", tmp_path)
+    assert r.exit_code == 2 and r.stderr.startswith(f"error: {tmp_path}: ")
+
+
+def test_presets_describe_the_two_sweeps_of_the_issue():
+    paper, gaps = load_preset("paper"), load_preset("gaps")
+    assert set(paper.overrides) == {"planner=coupled,decoupled", "terrain=stepping_stones"}
+    assert paper.seeds == 50
+    assert "terrain.width=0.10,0.15,0.20,0.25,0.30" in gaps.overrides
+    assert "terrain=gap" in gaps.overrides

@@ -1,0 +1,137 @@
+"""Resume: a sweep killed at any moment loses nothing that finished and repeats nothing."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sweep_trials as st
+
+from locoplan.experiment.store import SweepError
+from locoplan.experiment.sweep import run_sweep
+
+GRID = ["planner=coupled,decoupled", "terrain=gap", "terrain.width=0.1,0.2"]
+TIMING = ("worker_s",)  # the only columns allowed to differ between two runs of the same trial
+KILLED_SWEEP = """
+import sys
+from pathlib import Path
+sys.path[:0] = {paths!r}
+import locoplan.config
+locoplan.config.configs_dir = lambda: Path({root!r})
+from locoplan.experiment.sweep import run_sweep
+run_sweep({grid!r}, "k", {seeds}, out_dir=Path({out!r}), jobs=2, trial_fn={fn!r})
+"""
+
+
+@pytest.fixture
+def configs(tmp_path, monkeypatch):
+    root = st.make_config_tree(tmp_path / "configs")
+    monkeypatch.setattr("locoplan.config.configs_dir", lambda: root)
+    return root
+
+
+def started(log: Path) -> list[tuple[str, float, int]]:
+    if not log.exists():
+        return []
+    return [(p, float(w), int(s)) for p, w, s in (ln.split() for ln in log.read_text().split("\n")
+                                                  if ln)]
+
+
+def finished(out: Path) -> dict[str, str]:
+    return {p.parent.name: p.read_text() for p in out.glob("*/trial.json")}
+
+
+def table(out: Path) -> list[dict[str, str]]:
+    with open(out / "trials.csv", newline="") as f:
+        rows = [{k: v for k, v in r.items() if k not in TIMING} for r in csv.DictReader(f)]
+    return sorted(rows, key=lambda r: r["trial_id"])
+
+
+def test_resume_runs_only_the_missing_trials_and_a_new_point(configs, tmp_path, monkeypatch):
+    out, log = tmp_path / "s", tmp_path / "log1"
+    monkeypatch.setenv(st.ENV_LOG, str(log))
+    run_sweep(GRID, "s", 2, out_dir=out, trial_fn=st.fn("fake"))
+    before = finished(out)
+    assert len(started(log)) == 8
+    with pytest.raises(SweepError):  # an existing sweep is never overwritten silently
+        run_sweep(GRID, "s", 2, out_dir=out, trial_fn=st.fn("fake"))
+    log2 = tmp_path / "log2"
+    monkeypatch.setenv(st.ENV_LOG, str(log2))
+    grown = [*GRID[:2], "terrain.width=0.1,0.2,0.3"]  # one more point
+    s = run_sweep(grown, "s", 2, out_dir=out, resume=True, trial_fn=st.fn("fake"))
+    assert (s.total, s.resumed, s.ran) == (12, 8, 4)
+    assert sorted(started(log2)) == sorted((p, 0.3, k) for p in ("coupled", "decoupled")
+                                           for k in (0, 1))
+    after = finished(out)
+    assert {k: after[k] for k in before} == before  # finished trials untouched
+    assert len(table(out)) == 12
+
+
+def test_failed_trials_are_kept_on_resume_unless_retry_failed(configs, tmp_path, monkeypatch):
+    out = tmp_path / "f"
+    run_sweep([], "f", 2, out_dir=out, trial_fn=st.fn("flaky"))  # seed 0 and 1 raise once
+    s = run_sweep([], "f", 2, out_dir=out, resume=True, trial_fn=st.fn("flaky"))
+    assert (s.ran, len(s.failures)) == (0, 2)
+    s = run_sweep([], "f", 2, out_dir=out, resume=True, retry_failed=True,
+                  trial_fn=st.fn("flaky"))
+    assert (s.ran, s.ok) == (2, True)
+    assert {json.loads(t)["status"] for t in finished(out).values()} == {"ok"}
+
+
+def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs, tmp_path,
+                                                                         monkeypatch):
+    out, log1, gate = tmp_path / "k", tmp_path / "log1", tmp_path / "gate"
+    env = {**os.environ, st.ENV_LOG: str(log1), st.ENV_GATE: str(gate), st.ENV_GATE_SEED: "2"}
+    script = KILLED_SWEEP.format(paths=sys.path, root=str(configs), grid=GRID, seeds=4,
+                                 out=str(out), fn=st.fn("gated"))
+    proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:  # seed-major order: seeds 0, 1 (8 trials) finish, then two gated trials are in flight
+        for _ in range(3000):
+            gated_running = [t for t in started(log1) if t[2] >= 2]
+            if len(finished(out)) == 8 and len(gated_running) == 2 or proc.poll() is not None:
+                break
+            time.sleep(0.01)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert len(gated_running) == 2
+    done_before = finished(out)
+    assert len(done_before) == 8 and all(json.loads(t)["status"] == "ok"
+                                         for t in done_before.values())
+
+    gate.write_text("open")
+    log2 = tmp_path / "log2"
+    monkeypatch.setenv(st.ENV_LOG, str(log2))
+    monkeypatch.setenv(st.ENV_GATE, str(gate))
+    monkeypatch.setenv(st.ENV_GATE_SEED, "2")
+    s = run_sweep(GRID, "k", 4, out_dir=out, resume=True, jobs=2, trial_fn=st.fn("gated"))
+    assert (s.total, s.resumed, s.ran, s.ok) == (16, 8, 8, True)
+    rerun = started(log2)
+    assert sorted(rerun) == sorted((p, w, k) for p in ("coupled", "decoupled") for w in (0.1, 0.2)
+                                   for k in (2, 3))  # exactly the unfinished ones, once each
+    after = finished(out)
+    assert {k: after[k] for k in done_before} == done_before
+
+    ref = tmp_path / "ref"  # the same sweep, never interrupted
+    monkeypatch.delenv(st.ENV_LOG)
+    run_sweep(GRID, "ref", 4, out_dir=ref, jobs=2, trial_fn=st.fn("fake"))
+    assert table(out) == table(ref)
+
+
+def test_a_worker_terminated_with_the_sweep_is_left_for_resume(configs, tmp_path):
+    out = tmp_path / "t"
+    s = run_sweep([], "t", 1, out_dir=out, retries=2, trial_fn=st.fn("terminated"))
+    assert s.ran == 1 and finished(out) == {}  # not recorded as crashed, not retried
+    assert len(list(out.glob("*/config.yaml"))) == 1
+    s = run_sweep([], "t", 1, out_dir=out, resume=True, trial_fn=st.fn("fake"))
+    assert (s.resumed, s.ran, s.ok) == (0, 1, True)
