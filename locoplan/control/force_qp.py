@@ -57,29 +57,15 @@ class ForceQPProblem:
     h_u: NDArray
 
 
-def build_force_qp(
-    A: NDArray,
-    b: NDArray,
-    normals: NDArray,
-    mu: float,
-    fz_min: NDArray,
-    fz_max: NDArray,
-    wrench_weight: NDArray,
-    reg: float,
-) -> ForceQPProblem:
-    """The QP for n stance feet.
+def cone_rows(normals: NDArray, mu: float) -> NDArray:
+    """G (5n, 3n): four faces of the friction pyramid and the normal force, per foot.
 
-    normals (n, 3): terrain normal at each foot; mu: friction coefficient (the pyramid is
-    inscribed in the cone: each tangential component within mu/sqrt(2) of the normal force);
-    fz_min, fz_max (n,) [N]: normal-force bounds; wrench_weight (6,): diagonal of S; reg: W = reg*I.
+    The pyramid is inscribed in the cone: each tangential component within mu/sqrt(2) of the
+    normal force. Rows 5i..5i+3 must be <= 0; row 5i+4 is the normal force n_i . f_i [N].
     """
     nrm = np.atleast_2d(np.asarray(normals, dtype=float))
     nrm = nrm / np.sqrt((nrm * nrm).sum(axis=1, keepdims=True))
     n = len(nrm)
-    S = np.asarray(wrench_weight, dtype=float)
-    P = 2.0 * (A.T * S) @ A
-    P[np.diag_indices_from(P)] += 2.0 * reg
-    c = -2.0 * A.T @ (S * b)
     mu_l = mu / np.sqrt(2.0)
     t1, t2 = tangent_basis(nrm)
     rows = np.stack(
@@ -87,13 +73,38 @@ def build_force_qp(
     )  # (n, 5, 3)
     G = np.zeros((n, 5, n, 3))
     G[np.arange(n), :, np.arange(n), :] = rows
-    G = G.reshape(5 * n, 3 * n)
+    return G.reshape(5 * n, 3 * n)
+
+
+def build_force_qp(
+    A: NDArray,
+    b: NDArray,
+    normals: NDArray | None,
+    mu: float,
+    fz_min: NDArray,
+    fz_max: NDArray,
+    wrench_weight: NDArray,
+    reg: float,
+    G: NDArray | None = None,
+) -> ForceQPProblem:
+    """The QP for n stance feet.
+
+    normals (n, 3): terrain normal at each foot; mu: friction coefficient (see cone_rows);
+    fz_min, fz_max (n,) [N]: normal-force bounds; wrench_weight (6,): diagonal of S; reg: W = reg*I.
+    G: precomputed cone_rows(normals, mu), to skip rebuilding them (normals is then unused).
+    """
+    n = A.shape[1] // 3
+    S = np.asarray(wrench_weight, dtype=float)
+    P = 2.0 * (A.T * S) @ A
+    P[np.diag_indices_from(P)] += 2.0 * reg
+    c = -2.0 * A.T @ (S * b)
+    if G is None:
+        G = cone_rows(normals, mu)
     h_l = np.full((n, 5), -np.inf)
     h_u = np.zeros((n, 5))
     h_l[:, 4] = fz_min
     h_u[:, 4] = fz_max
-    h_l, h_u = h_l.ravel(), h_u.ravel()
-    return ForceQPProblem(P=P, c=c, G=G, h_l=h_l, h_u=h_u)
+    return ForceQPProblem(P=P, c=c, G=G, h_l=h_l.ravel(), h_u=h_u.ravel())
 
 
 class QPSolveError(RuntimeError):

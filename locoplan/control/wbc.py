@@ -17,7 +17,13 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from locoplan.control.force_qp import ForceQP, QPSolveError, build_force_qp, wrench_matrix
+from locoplan.control.force_qp import (
+    ForceQP,
+    QPSolveError,
+    build_force_qp,
+    cone_rows,
+    wrench_matrix,
+)
 
 GRAVITY = 9.81
 
@@ -81,6 +87,8 @@ class WholeBodyController:
         self._jacc = np.zeros((3, m.nv))
         self.last_forces: dict[str, NDArray] = {}
         self._ik_damp = 1e-6 * np.eye(3)
+        self._cone_key: tuple = ()
+        self._cone_G: NDArray | None = None
 
     # -- state read-out ------------------------------------------------------------------------
     def com_state(self, d: mujoco.MjData) -> tuple[NDArray, NDArray]:
@@ -125,9 +133,13 @@ class WholeBodyController:
             A = wrench_matrix(np.array([feet_now[leg] for leg in stance]), com)
             fz_max = np.array([ref.stance[leg] for leg in stance])
             fz_min = np.minimum(self.fz_min, 0.5 * fz_max)
-            normals = np.array([ref.normals[leg] for leg in stance])
+            key = tuple((leg, id(ref.normals[leg])) for leg in stance)
+            if key != self._cone_key:  # the cone rows change only when the contacts do
+                normals = np.array([ref.normals[leg] for leg in stance])
+                self._cone_key, self._cone_G = key, cone_rows(normals, self.mu)
             prob = build_force_qp(
-                A, b, normals, self.mu, fz_min, fz_max, self.wrench_weight, self.reg
+                A, b, None, self.mu, fz_min, fz_max, self.wrench_weight, self.reg,
+                G=self._cone_G,
             )
             try:
                 f = self.qp.solve(prob).reshape(-1, 3)

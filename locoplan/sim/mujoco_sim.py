@@ -22,7 +22,7 @@ class SimulationDiverged(RuntimeError):
         self.what = what
 
 
-WATCHED = (
+WATCHED = np.array([int(w) for w in (
     mujoco.mjtWarning.mjWARN_INERTIA,
     mujoco.mjtWarning.mjWARN_CONTACTFULL,
     mujoco.mjtWarning.mjWARN_CNSTRFULL,
@@ -30,7 +30,7 @@ WATCHED = (
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADCTRL,
-)
+)])
 
 
 def build_model(robot, heightmap, dt: float) -> mujoco.MjModel:
@@ -66,7 +66,7 @@ class Simulation:
         mujoco.mj_resetData(self.m, self.d)
         self.d.qpos[:] = self.robot.nominal_qpos(self.m, np.array([x, y, z]), quat)
         mujoco.mj_forward(self.m, self.d)
-        self._warn[:] = [self.d.warning[w].number for w in WATCHED]
+        self._warn[:] = self.d.warning.number[WATCHED]
 
     @property
     def time(self) -> float:
@@ -77,9 +77,9 @@ class Simulation:
         self.d.ctrl[:] = ctrl
         mujoco.mj_step(self.m, self.d, n)
         mujoco.mj_forward(self.m, self.d)
-        now = np.array([self.d.warning[w].number for w in WATCHED])
+        now = self.d.warning.number[WATCHED]
         if (now > self._warn).any():
-            w = WATCHED[int(np.argmax(now > self._warn))]
+            w = mujoco.mjtWarning(int(WATCHED[int(np.argmax(now > self._warn))]))
             raise SimulationDiverged(self.time, f"MuJoCo warning {w.name}")
         if not (np.isfinite(self.d.qpos).all() and np.isfinite(self.d.qvel).all()):
             raise SimulationDiverged(self.time, "non-finite state")
