@@ -41,6 +41,8 @@ class PhaseExecutor:
         self.z0 = self.z1 = 0.0
         self.yaw = 0.0
         self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
+        self.apex = 0.0
+        self.touched_at: float | None = None  # early touch-down time of the swing foot [s]
 
     def _normal(self, centre: NDArray) -> NDArray:
         return self.hm.normal(np.array(centre[0]), np.array(centre[1])).reshape(3)
@@ -63,9 +65,26 @@ class PhaseExecutor:
             end_pts[leg] = np.asarray(phase.foothold, float)
             com_end = phase.end()[0]
             self.z1 = support_height(end_pts, com_end)
+            self.apex = self.swing_apex(self.liftoff, self.target)
+            self.touched_at = None
         else:
             self.liftoff = self.target = None
             self.z1 = support_height(pts, phase.end()[0])
+
+    def swing_apex(self, p0: NDArray, p1: NDArray, samples: int = 24) -> float:
+        """Apex height [m] of the foot centre: the step height above the highest ground along
+        the straight path between lift-off and touch-down (so the swing clears edges between)."""
+        s = np.linspace(0.0, 1.0, samples)
+        xs = p0[0] + (p1[0] - p0[0]) * s
+        ys = p0[1] + (p1[1] - p0[1]) * s
+        ground = float(np.max(self.hm.height(xs, ys))) + self.r
+        return max(ground, p0[2], p1[2]) + self.gait.step_height
+
+    def early_touchdown(self, t: float, centre: NDArray) -> None:
+        """The swing foot touched the ground before the phase end: it becomes a stance foot."""
+        leg = self.phase.swing_leg
+        self.touchdown(leg, centre)
+        self.touched_at = t
 
     def touchdown(self, leg: str, centre: NDArray) -> None:
         """Record where a swing foot actually landed (its centre) [m]."""
@@ -95,20 +114,22 @@ class PhaseExecutor:
         normals: dict[str, NDArray] = {}
         pos = dict(self.feet)
         vel = {k: np.zeros(3) for k in self.feet}
+        swinging = ph.swing_leg if self.touched_at is None else None
         for leg in self.robot.legs:
-            if leg == ph.swing_leg:
+            if leg == swinging:
                 continue
             fz = self.fz_max
             if leg == next_swing and ph.t_end - t < self.ramp:
                 fz *= max((ph.t_end - t) / self.ramp, 0.02)
             if leg == self.landed_leg and tau < self.ramp:
                 fz *= max(tau / self.ramp, 0.02)
+            if leg == ph.swing_leg:  # landed early: load it gradually
+                fz *= min(max((t - self.touched_at) / self.ramp, 0.02), 1.0)
             stance[leg] = fz
             normals[leg] = self.normals[leg]
-        if ph.swing_leg is not None:
-            apex = max(self.liftoff[2], self.target[2]) + self.gait.step_height
-            p, v, _ = swing_reference(self.liftoff, self.target, apex, ph.duration, tau)
-            pos[ph.swing_leg], vel[ph.swing_leg] = p, v
+        if swinging is not None:
+            p, v, _ = swing_reference(self.liftoff, self.target, self.apex, ph.duration, tau)
+            pos[swinging], vel[swinging] = p, v
         return Reference(
             com_pos=np.array([xy[0], xy[1], z]),
             com_vel=np.array([vxy[0], vxy[1], vz]),

@@ -81,6 +81,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     reason = None
     landed = None
     settle = float(cfg.sim.settle_time)
+    # A swing foot touching the ground past this fraction of its swing has landed (our choice).
+    early_frac = float(cfg.controller.early_touchdown)
     # Standing phase: a zero-length-swing "stance" reference at the initial CoM.
     from locoplan.planning.plan import Phase
 
@@ -101,7 +103,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             if t >= phase_end - 1e-9:
                 if ex.phase.swing_leg is not None:
                     leg = ex.phase.swing_leg
-                    ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
+                    if ex.touched_at is None:
+                        ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
                     touchdowns.append((leg, ex.feet[leg] - [0, 0, robot.foot_radius]))
                     landed = leg
                 else:
@@ -131,6 +134,10 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["qvel"].append(d.qvel.copy())
             log["com"].append(com)
             fc = monitor.foot_contacts(d)
+            sw = ex.phase.swing_leg
+            late = sim.time - ex.phase.t_start > early_frac * ex.phase.duration
+            if sw is not None and ex.touched_at is None and late and fc[sw]:
+                ex.early_touchdown(sim.time, d.site_xpos[robot.leg_index[sw].site])
             log["contacts"].append([fc[leg] for leg in robot.legs])
             reason = monitor.check(d, float(com[0]))
     except SimulationDiverged:
