@@ -41,6 +41,8 @@ def test_sweep_throughput(benchmark, configs, tmp_path, jobs):
         assert s.ok and s.ran == TRIALS
 
     benchmark.pedantic(sweep, rounds=3, iterations=1)
+    if benchmark.stats is None:  # run without --benchmark-enable: a smoke run only
+        return
     mean_s = benchmark.stats.stats.mean
     benchmark.extra_info["jobs"] = jobs
     benchmark.extra_info["trials_per_s"] = TRIALS / mean_s

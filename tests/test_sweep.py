@@ -145,3 +145,22 @@ def test_ray_backend_runs_and_isolates_trials(configs, tmp_path):
     assert status == [(p, s, k) for p in ("coupled", "decoupled")
                       for s, k in ((0, "ok"), (1, "error"), (2, "crashed"))]
     assert s.total == 6 and len(s.failures) == 4
+
+
+def test_progress_counts_resumed_trials_successes_and_failures():
+    import io
+    import time
+
+    from locoplan.experiment.progress import Progress
+
+    buf = io.StringIO()
+    bar = Progress(total=10, resumed=2, resumed_successes=1, stream=buf, label="p")
+    bar.started_s = time.monotonic() - 10.0  # 10 s ago
+    for _ in range(2):
+        bar.update({"status": "ok", "success": True})
+    assert bar.seconds_left() == pytest.approx(10.0 / 2 * 6, abs=1.0)  # 6 trials to go
+    for i in range(6):
+        bar.update({"status": "error" if i == 0 else "ok", "success": i % 2 == 1})
+    last = buf.getvalue().strip().splitlines()[-1]
+    assert "10/10 trials" in last and "success 6/10" in last  # 1 resumed + 2 + 3
+    assert "2 resumed" in last and "1 error/crashed/timeout" in last

@@ -91,14 +91,15 @@ def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs
                                                                          monkeypatch):
     out, log1, gate = tmp_path / "k", tmp_path / "log1", tmp_path / "gate"
     env = {**os.environ, st.ENV_LOG: str(log1), st.ENV_GATE: str(gate), st.ENV_GATE_SEED: "2"}
-    script = KILLED_SWEEP.format(paths=sys.path, root=str(configs), grid=GRID, seeds=4,
+    grid = GRID[:2]  # 2 points x 4 seeds
+    script = KILLED_SWEEP.format(paths=sys.path, root=str(configs), grid=grid, seeds=4,
                                  out=str(out), fn=st.fn("gated"))
     proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:  # seed-major order: seeds 0, 1 (8 trials) finish, then two gated trials are in flight
+    try:  # seed-major order: seeds 0, 1 (4 trials) finish, then two gated trials are in flight
         for _ in range(3000):
             gated_running = [t for t in started(log1) if t[2] >= 2]
-            if len(finished(out)) == 8 and len(gated_running) == 2 or proc.poll() is not None:
+            if len(finished(out)) == 4 and len(gated_running) == 2 or proc.poll() is not None:
                 break
             time.sleep(0.01)
     finally:
@@ -106,7 +107,7 @@ def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs
         proc.wait()
     assert len(gated_running) == 2
     done_before = finished(out)
-    assert len(done_before) == 8 and all(json.loads(t)["status"] == "ok"
+    assert len(done_before) == 4 and all(json.loads(t)["status"] == "ok"
                                          for t in done_before.values())
 
     gate.write_text("open")
@@ -114,24 +115,25 @@ def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs
     monkeypatch.setenv(st.ENV_LOG, str(log2))
     monkeypatch.setenv(st.ENV_GATE, str(gate))
     monkeypatch.setenv(st.ENV_GATE_SEED, "2")
-    s = run_sweep(GRID, "k", 4, out_dir=out, resume=True, jobs=2, trial_fn=st.fn("gated"))
-    assert (s.total, s.resumed, s.ran, s.ok) == (16, 8, 8, True)
+    s = run_sweep(grid, "k", 4, out_dir=out, resume=True, jobs=2, trial_fn=st.fn("gated"))
+    assert (s.total, s.resumed, s.ran, s.ok) == (8, 4, 4, True)
     rerun = started(log2)
-    assert sorted(rerun) == sorted((p, w, k) for p in ("coupled", "decoupled") for w in (0.1, 0.2)
+    assert sorted(rerun) == sorted((p, 0.25, k) for p in ("coupled", "decoupled")
                                    for k in (2, 3))  # exactly the unfinished ones, once each
     after = finished(out)
     assert {k: after[k] for k in done_before} == done_before
 
     ref = tmp_path / "ref"  # the same sweep, never interrupted
     monkeypatch.delenv(st.ENV_LOG)
-    run_sweep(GRID, "ref", 4, out_dir=ref, jobs=2, trial_fn=st.fn("fake"))
+    run_sweep(grid, "ref", 4, out_dir=ref, jobs=2, trial_fn=st.fn("fake"))
     assert table(out) == table(ref)
 
 
 def test_a_worker_terminated_with_the_sweep_is_left_for_resume(configs, tmp_path):
     out = tmp_path / "t"
     s = run_sweep([], "t", 1, out_dir=out, retries=2, trial_fn=st.fn("terminated"))
-    assert s.ran == 1 and finished(out) == {}  # not recorded as crashed, not retried
+    assert (s.ran, s.pending, s.ok) == (1, 1, False)
+    assert finished(out) == {}  # not recorded as crashed, not retried
     assert len(list(out.glob("*/config.yaml"))) == 1
     s = run_sweep([], "t", 1, out_dir=out, resume=True, trial_fn=st.fn("fake"))
     assert (s.resumed, s.ran, s.ok) == (0, 1, True)

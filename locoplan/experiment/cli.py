@@ -34,6 +34,9 @@ def _fail(exc: LocoplanError) -> typer.Exit:
 def _print_summary(s: SweepSummary) -> None:
     typer.echo(f"{s.total} trials ({s.resumed} already done, {s.ran} run): "
                f"{s.successes} succeeded; results in {s.out_dir}/trials.csv", err=True)
+    if s.pending:
+        typer.echo(f"{s.pending} trials were interrupted and left unfinished; run the same "
+                   "command with --resume to run them", err=True)
     if not s.failures:
         return
     typer.echo(f"{len(s.failures)} trials did not finish cleanly:", err=True)

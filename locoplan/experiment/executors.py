@@ -25,7 +25,7 @@ import tempfile
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -258,7 +258,7 @@ def is_interrupted(record: dict[str, Any]) -> bool:
         record.get("status") == "crashed" and record.get("signal") in INTERRUPTS)
 
 
-def iter_local(tasks: Sequence[TrialTask], jobs: int) -> Iterator[Outcome]:
+def iter_local(tasks: Sequence[TrialTask], jobs: int) -> Generator[Outcome, None, None]:
     """Run ``tasks`` with at most ``jobs`` worker processes at once; yield outcomes as they end."""
     live = LiveProcesses()
     pool = ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="trial")
@@ -271,17 +271,26 @@ def iter_local(tasks: Sequence[TrialTask], jobs: int) -> Iterator[Outcome]:
         live.kill_all()
 
 
+def check_ray() -> None:
+    """SweepError unless Ray can be imported (it is the optional extra ``locoplan[ray]``)."""
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is None:
+        raise SweepError("--backend ray", "Ray is not installed: pip install 'locoplan[ray]'")
+
+
 def iter_ray(tasks: Sequence[TrialTask], jobs: int | None,
-             address: str | None) -> Iterator[Outcome]:
+             address: str | None) -> Generator[Outcome, None, None]:
     """Run ``tasks`` as Ray tasks (1 CPU each; each still spawns its own worker process).
 
     Joins the cluster at ``address`` or starts a local Ray (``jobs`` CPUs); a Ray already
     initialised in this process is used as it is. At most ``jobs`` tasks are in flight when given.
     """
-    try:
-        import ray
-    except ImportError:
-        raise SweepError("--backend ray", "Ray is not installed: pip install 'locoplan[ray]'") from None
+    if not tasks:
+        return
+    check_ray()
+    import ray
+
     started = not ray.is_initialized()
     if started:
         if address:

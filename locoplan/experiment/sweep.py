@@ -12,7 +12,7 @@ import os
 import re
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -25,6 +25,7 @@ from locoplan.experiment.executors import (
     DEFAULT_TRIAL_FN,
     Outcome,
     TrialTask,
+    check_ray,
     iter_local,
     iter_ray,
     resolve_trial_fn,
@@ -59,7 +60,8 @@ class TrialFailure:
 
 @dataclass(frozen=True)
 class SweepSummary:
-    """What a sweep did. ``failures``: trials of this grid whose status is not ``ok``."""
+    """What a sweep did. ``failures``: trials of this grid whose status is not ``ok``;
+    ``pending``: trials left without a record (their worker was interrupted by a signal)."""
 
     out_dir: Path
     total: int
@@ -67,10 +69,11 @@ class SweepSummary:
     ran: int
     successes: int
     failures: tuple[TrialFailure, ...]
+    pending: int = 0
 
     @property
     def ok(self) -> bool:
-        return not self.failures
+        return not self.failures and not self.pending
 
 
 def _container(cfg: DictConfig) -> dict[str, Any]:
@@ -130,6 +133,8 @@ def _check_options(name: str, seeds: int, jobs: int | None, backend: str, addres
         raise SweepError(f"--jobs {jobs}", "expected at least 1 job")
     if backend not in BACKENDS:
         raise SweepError(f"--backend {backend}", f"expected one of {', '.join(BACKENDS)}")
+    if backend == "ray":
+        check_ray()
     if address and backend != "ray":
         raise SweepError(f"--address {address}", "joining a cluster needs --backend ray")
     if timeout_s is not None and timeout_s <= 0:
@@ -208,10 +213,10 @@ def run_sweep(
                    resumed_successes=sum(bool(r.get("success")) for r in kept))
     bar.draw()
     last_csv = time.monotonic()
-    outcomes: Iterator[Outcome] = (
+    outcomes: Generator[Outcome, None, None] = (
         iter_local(tasks, jobs or os.cpu_count() or 1) if backend == "local"
         else iter_ray(tasks, jobs, address)
-    ) if tasks else iter(())
+    )
     try:
         for oc in outcomes:
             t = by_id[oc.trial_id]
@@ -227,6 +232,7 @@ def run_sweep(
                 store.write_trials_csv(out, records.values(), grid.swept_keys)
                 last_csv = time.monotonic()
     finally:
+        outcomes.close()  # now, not at garbage collection: kills the workers still running
         bar.close()
         store.write_trials_csv(out, store.load_records(out), grid.swept_keys)
 
@@ -237,4 +243,5 @@ def run_sweep(
         for r in mine if r.get("status") != "ok"
     )
     return SweepSummary(out, len(planned), len(kept), len(tasks),
-                        sum(bool(r.get("success")) for r in mine), failures)
+                        sum(bool(r.get("success")) for r in mine), failures,
+                        pending=len(planned) - len(mine))
