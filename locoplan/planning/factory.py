@@ -16,4 +16,12 @@ def make_planner(cfg, robot, heightmap, costmap, rng: np.random.Generator):
         from locoplan.planning.nominal import NominalPlanner
 
         return NominalPlanner(cfg, robot, heightmap, costmap, gait, rng)
+    if name == "coupled":
+        from locoplan.planning.coupled import CoupledPlanner
+
+        return CoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
+    if name == "decoupled":
+        from locoplan.planning.decoupled import DecoupledPlanner
+
+        return DecoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
     raise ConfigError(f"planner.name '{name}'", "expected nominal, coupled or decoupled")

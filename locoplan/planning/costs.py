@@ -1,0 +1,123 @@
+"""Cost terms and soft constraints of the coupled planner (paper.md section 4), one per function.
+
+Every term takes arrays of a whole CMA-ES population (P candidates, H phases; see
+:class:`~locoplan.planning.horizon.Trajectory`) and returns a (P,) array; the planner sums them
+with the weights of ``configs/planner/<name>.yaml``. Soft constraints return the summed violation (the
+authors penalized weight * |violation|, weight 10 000).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+def step_duration(t_end: NDArray, t_nominal: NDArray) -> NDArray:
+    """Seed eq. 4: (sum_i (t_i - t_i^nom))^2 [s^2].
+
+    t_end (P, H): time [s] elapsed from the plan start to the end of each phase; t_nominal (H,):
+    the same at nominal timing (i * T_step for a uniform schedule).
+    """
+    return (t_end - t_nominal).sum(axis=1) ** 2
+
+
+def step_length(travel: NDArray, d_nominal: NDArray) -> NDArray:
+    """Seed eq. 4: (sum_i (d_i - d_i^nom))^2 [m^2].
+
+    travel (P, H): CoM displacement [m] along the commanded direction at each phase end;
+    d_nominal (H,): the commanded velocity times the nominal elapsed time (i * d_step).
+    """
+    return (travel - d_nominal).sum(axis=1) ** 2
+
+
+def velocity(displacement: NDArray, duration: NDArray, v_des: NDArray) -> NDArray:
+    """T-RO's velocity tracking |v_des - (x_N - x_0) / sum T|^2 [m^2/s^2].
+
+    displacement (P, 2) [m]: CoM at the horizon end minus the start; duration (P,) [s];
+    v_des (2,) [m/s].
+    """
+    v = displacement / duration[:, None]
+    return ((v - v_des) ** 2).sum(axis=1)
+
+
+def com_energy(energy: NDArray) -> NDArray:
+    """Seed eq. 5: sum over phases of the closed-form integral of |x''|^2 [m^2/s^3].
+
+    energy (P, H): per-phase integrals from cart_table.energy.
+    """
+    return energy.sum(axis=1)
+
+
+def terrain(cost: NDArray, hole: NDArray, threshold: float = 0.8, gain: float = 1.0) -> NDArray:
+    """Seed eq. 5: the cost map at every planned foothold, plus the authors' quadratic penalty.
+
+    cost (P, S): cost map T in [0, 1] at the S footholds of the horizon; hole (P, S) bool: the
+    foothold is in a hole or off the map (costs 1). Returns sum_s T_s + gain * ((T_s - threshold)
+    / (1 - threshold))^2 where T_s > threshold (dimensionless).
+    """
+    return terrain_each(cost, hole, threshold, gain).sum(axis=1)
+
+
+def terrain_each(cost: NDArray, hole: NDArray, threshold: float = 0.8, gain: float = 1.0
+                 ) -> NDArray:
+    """The terrain term of each foothold, same shape as cost (see :func:`terrain`)."""
+    T = np.where(hole, 1.0, cost)
+    over = np.maximum(T - threshold, 0.0) / max(1.0 - threshold, 1e-9)
+    return T + gain * over**2
+
+
+def stability(cop_margin: NDArray, margin: float) -> NDArray:
+    """Seed eq. 6, soft: summed violation [m] of 'the CoP is r inside the support polygon'.
+
+    cop_margin (P, H, K) [m]: signed distance of the CoP to each phase's support polygon at K
+    points along the phase (positive inside). The CoP moves linearly, so the two phase ends
+    decide whether the whole segment lies in the (convex) shrunk polygon; interior samples only
+    grade how far outside it runs.
+    """
+    return np.maximum(margin - cop_margin, 0.0).reshape(len(cop_margin), -1).sum(axis=1)
+
+
+def pendulum(length: NDArray, h_min: float, h_max: float) -> NDArray:
+    """Seed eq. 6, soft: summed violation [m] of h_min <= |x - p| <= h_max.
+
+    length (P, H, 2) [m]: CoM-to-CoP distance (3-D, CoM height above the support plane) at the
+    start and end of each phase.
+    """
+    v = np.maximum(length - h_max, 0.0) + np.maximum(h_min - length, 0.0)
+    return v.reshape(len(length), -1).sum(axis=1)
+
+
+def capture(dcm_margin: NDArray, margin: float) -> NDArray:
+    """Soft terminal condition (ours): violation [m] of 'the divergent component of motion
+    xi = x + x'/w at the horizon end lies r inside the final support polygon'.
+
+    dcm_margin (P,) [m]: signed distance of xi to that polygon. Keeps the horizon from ending
+    with a CoM that the next horizon cannot catch.
+    """
+    return np.maximum(margin - dcm_margin, 0.0)
+
+
+def box(excess: NDArray) -> NDArray:
+    """Distance [scaled units] of a CMA-ES sample outside its [0, 10] box (it is clipped)."""
+    return excess
+
+
+def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float], step: float,
+                 threshold: float = 0.8, gain: float = 1.0, pull: float = 0.1) -> NDArray:
+    """Grid search of the foothold region: the offsets (S, 2) [m] that minimize the terrain term
+    (cost map plus the penalty above threshold, holes at 1) around S nominal footholds (S, 2)
+    [m], plus pull * (|offset| / half-size)^2 to prefer the nominal foothold among equals.
+
+    size: (x, y) full size [m] of the region; step [m]: grid spacing.
+    """
+    hx, hy = size[0] / 2, size[1] / 2
+    nx, ny = int(np.floor(hx / step + 1e-9)), int(np.floor(hy / step + 1e-9))
+    gx = np.arange(-nx, nx + 1) * step  # centred on the nominal foothold
+    gy = np.arange(-ny, ny + 1) * step
+    ox, oy = (a.ravel() for a in np.meshgrid(gx, gy))
+    X = nominal[:, 0:1] + ox[None, :]
+    Y = nominal[:, 1:2] + oy[None, :]
+    hole = heightmap.is_hole(X, Y) | ~heightmap.contains(X, Y)
+    score = terrain_each(costmap.cost(X, Y), hole, threshold, gain) + pull * ((ox / hx) ** 2 + (oy / hy) ** 2)[None, :]
+    best = np.argmin(score, axis=1)
+    return np.stack([ox[best], oy[best]], axis=1)

@@ -1,0 +1,310 @@
+"""The coupled planner (paper.md sections 3, 4, 6): CMA-ES over durations, CoP variables and
+footholds of one receding horizon, every generation rolled out in one vectorized call.
+
+Per replan: the foothold region of each swing is searched on the cost map (initial footholds);
+a DCM reference gives the initial CoP law (:meth:`CoupledPlanner.reference`); CMA-ES
+(planning/optimizer.py) then minimizes the weighted cost terms (planning/costs.py) of S(U)
+(planning/horizon.py). The decoupled baseline (planning/decoupled.py) reuses all of it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from locoplan.planning import cart_table, costs, support
+from locoplan.planning.gait import Gait
+from locoplan.planning.horizon import CCW, HorizonModel, Trajectory, rot2
+from locoplan.planning.optimizer import CMASettings, minimize
+from locoplan.planning.plan import Phase, PhasePlan, PlanState
+from locoplan.planning.variables import Boxes, Layout, make_layout
+
+
+def safe_polygon(a: NDArray, b: NDArray, margin: float) -> NDArray:
+    """Intersection (k, 2) of two support polygons (vertices (m, 2), any order), shrunk by up to
+    margin [m] (by less when the full margin would leave nothing)."""
+    pa, pb = support.ccw(a), support.ccw(b)
+    inter = support.clip(pa, pb)
+    if len(inter) < 3:
+        inter = pa
+    for m in (margin, margin / 2, margin / 4, 0.0):
+        poly = support.shrink(inter, m)
+        if len(poly) >= 3:
+            return poly
+    return inter
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One replan: the variables, the state, the fixed values of u (n,) and the reference the
+    CoP entries are relative to (xi_ref (H, 2) [m], None when they are plain shifts dp)."""
+
+    layout: Layout
+    state: PlanState
+    u0: NDArray
+    xi_ref: NDArray | None = None
+    fixed_footholds: NDArray | None = None
+
+
+class CoupledPlanner:
+    """Receding-horizon CMA-ES over durations, CoP shifts and footholds (planner=coupled).
+
+    plan(state) optimizes ``planner.horizon`` phases from the state and returns them all; the
+    trial executes phases[0] and replans at its end.
+    """
+
+    free_T = True
+    free_df = True
+
+    def __init__(self, cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator):
+        pc = cfg.planner
+        self.gait, self.hm, self.cm, self.rng = gait, heightmap, costmap, rng
+        self.horizon = int(pc.horizon)
+        self.margin = float(pc.stability_margin)
+        self.boxes = Boxes.from_config(pc.bounds)
+        self.weights = {k: float(v) for k, v in pc.weights.items()}
+        self.pendulum = (float(pc.pendulum_length[0]), float(pc.pendulum_length[1]))
+        self.terrain_threshold = float(pc.terrain_threshold)
+        self.terrain_gain = float(pc.terrain_gain)
+        self.settings = CMASettings.from_config(pc.cma)
+        self.search_step = float(pc.foothold_search_step)
+        self.sigma_groups = {k: float(v) for k, v in pc.cma.sigma_groups.items()}
+        self.warm_start = bool(pc.warm_start)
+        self.free_start_cop = bool(pc.free_start_cop)
+        self.dcm_variables = str(pc.cop_variables) == "dcm"
+        self.model = HorizonModel(robot, heightmap, gait, float(pc.foothold_lead),
+                                  bool(pc.lateral_from_path), int(pc.stability_samples))
+        self._previous: Problem | None = None
+        self._previous_u: NDArray | None = None
+
+    # ------------------------------------------------------------------ objective
+    def terms(self, traj: Trajectory, pb: Problem) -> dict[str, NDArray]:
+        """Every cost term (P,) of a rolled-out population (unweighted)."""
+        g, layout, state = self.gait, pb.layout, pb.state
+        t_nom = np.cumsum(layout.nominal[layout.t_idx])
+        v_des = rot2(state.yaw)[:, 0] * g.velocity
+        fh = traj.footholds
+        hole = self.hm.is_hole(fh[..., 0], fh[..., 1]) | ~self.hm.contains(fh[..., 0], fh[..., 1])
+        return {
+            "step_duration": costs.step_duration(traj.t_end, t_nom),
+            "step_length": costs.step_length(traj.travel, g.velocity * t_nom),
+            "velocity": costs.velocity(traj.com_end[:, -1] - np.asarray(state.com, float),
+                                       traj.t_end[:, -1], v_des),
+            "energy": costs.com_energy(traj.energy),
+            "terrain": costs.terrain(self.cm.cost(fh[..., 0], fh[..., 1]), hole,
+                                     self.terrain_threshold, self.terrain_gain),
+            "stability": costs.stability(traj.cop_margin, self.margin),
+            "pendulum": costs.pendulum(traj.pend_length, *self.pendulum),
+            "capture": costs.capture(traj.dcm_margin, self.margin),
+        }
+
+    def simulate(self, u: NDArray, pb: Problem) -> Trajectory:
+        """S(U) of parameter vectors u (P, n)."""
+        return self.model.simulate(u, pb.layout, pb.state, pb.fixed_footholds, pb.xi_ref)
+
+    def evaluate(self, u: NDArray, pb: Problem, excess: NDArray | None = None
+                 ) -> tuple[NDArray, dict[str, NDArray]]:
+        """Weighted total cost (P,) of parameter vectors u (P, n) and the unweighted terms."""
+        t = self.terms(self.simulate(u, pb), pb)
+        if excess is not None:
+            t["box"] = costs.box(excess)
+        total = sum(self.weights.get(k, 0.0) * val for k, val in t.items())
+        return total, t
+
+    # ------------------------------------------------------------------ initial guess
+    def nominal_feet(self, layout: Layout, state: PlanState, df: NDArray | None = None
+                     ) -> list[dict[str, NDArray]]:
+        """Feet at each phase start (and after the last) along the straight nominal CoM path,
+        each foothold shifted by df (H, 2) [m] (horizontal frame) if given."""
+        g, R = self.gait, rot2(state.yaw)
+        feet = {leg: np.asarray(state.feet[leg], float) for leg in CCW}
+        seq, t = [dict(feet)], 0.0
+        lateral = R[:, 1]
+        for j, leg in enumerate(layout.swing_leg):
+            t += layout.nominal[layout.t_idx[j]]
+            if leg is not None:
+                com = np.asarray(state.com, float) + R[:, 0] * g.velocity * t
+                com = com - lateral * ((com - [0.0, state.lateral_ref]) @ lateral)
+                off = self.model.offsets[leg] + (0.0 if df is None else df[j])
+                xy = com + R @ off
+                feet[leg] = np.array([xy[0], xy[1], float(self.hm.height(xy[0], xy[1]))])
+            seq.append(dict(feet))
+        return seq
+
+    def foothold_guess(self, layout: Layout, state: PlanState) -> NDArray:
+        """df (H, 2) [m]: per swing, the best cell of the foothold region around the nominal
+        foothold on the cost map (zero for stance phases)."""
+        seq = self.nominal_feet(layout, state)
+        sw = [j for j, leg in enumerate(layout.swing_leg) if leg is not None]
+        df = np.zeros((layout.horizon, 2))
+        if not sw or self.weights.get("terrain", 0.0) <= 0:
+            return df
+        nom = np.array([seq[j + 1][layout.swing_leg[j]][:2] for j in sw])
+        off = costs.best_offsets(self.cm, self.hm, nom, self.boxes.foothold, self.search_step,
+                                 self.terrain_threshold, self.terrain_gain)
+        df[sw] = off @ rot2(state.yaw)  # world -> horizontal frame
+        return df
+
+    def reference(self, layout: Layout, state: PlanState,
+                  feet_seq: list[dict[str, NDArray]] | None = None) -> tuple[NDArray, NDArray]:
+        """Nominal durations, no foothold shift, and CoP shifts from the divergent component of
+        motion (DCM, xi = x + x'/w).
+
+        Each phase's CoP ends near a waypoint, the centre of the (shrunk) intersection of its
+        support polygon with the next one's; the waypoints are moved as little as possible
+        (least squares) so that the DCM ends the horizon ahead of the last CoP by v_cmd / w, as
+        in steady walking. The DCM obeys xi_j = E_j xi_{j-1} + al_j p_j + ga_j p_{j-1} for a
+        linear CoP, so xi_H is linear in the CoP waypoints and the correction is closed-form.
+        With a free initial CoP (first plan, robot at rest) the start CoP is a waypoint too.
+        Returns u (n,) (CoP entries: the shifts dp) and the DCM at each phase end (H, 2) [m].
+        """
+        seq = feet_seq or self.nominal_feet(layout, state)
+        u = layout.nominal.copy()
+        H = layout.horizon
+        w = float(np.sqrt(cart_table.GRAVITY / self.model.h_nom))
+        T = u[layout.t_idx]
+        E = np.exp(w * T)
+        k = 1.0 / (w * T)
+        al, ga = 1 + k - k * E, k * E - k - E
+        fwd = rot2(state.yaw)[:, 0] * self.gait.velocity
+        way = []
+        for j, leg in enumerate(layout.swing_leg):
+            a = np.array([f for lg, f in seq[j].items() if lg != leg])[:, :2]
+            nxt = self.gait.swing_leg(layout.phase_index[j] + 1)
+            b = np.array([f for lg, f in seq[j + 1].items() if lg != nxt])[:, :2]
+            way.append(support.centroid(safe_polygon(a, b, self.margin)))
+        p_state = np.asarray(state.cop, float)
+        free0 = layout.cop0_idx is not None
+        if free0:
+            cur = np.array([f for lg, f in seq[0].items() if lg != layout.swing_leg[0]])[:, :2]
+            way0 = support.centroid(support.ccw(cur))
+        else:
+            way0 = p_state
+        W = np.array([way0, *way])  # (H + 1, 2): CoP at the start and at each phase end
+        # xi_H = prod(E) xi_0 + sum_j c_j p_j  (p_0 .. p_H)
+        c = np.zeros(H + 1)
+        for j in range(H):
+            c *= E[j]
+            c[j] += ga[j]
+            c[j + 1] += al[j]
+        g = c.copy()
+        g[-1] -= 1.0
+        if not free0:
+            g[0] = 0.0
+        xi0 = np.asarray(state.com, float) + np.asarray(state.com_vel, float) / w
+        rhs = fwd / w - np.prod(E) * xi0 - (c[0] * p_state if not free0 else 0.0)
+        lhs = g @ W
+        P = W + np.outer(g, rhs - lhs) / (g @ g)
+        if free0:
+            u[layout.cop0_idx] = np.clip(P[0] - p_state, layout.lo[layout.cop0_idx],
+                                         layout.hi[layout.cop0_idx])
+            P[0] = p_state + u[layout.cop0_idx]
+        xi, xi_ref = xi0, np.empty((H, 2))
+        for j in range(H):
+            u[layout.dp_idx[j]] = P[j + 1] - P[j]
+            xi = xi_ref[j] = E[j] * xi + al[j] * P[j + 1] + ga[j] * P[j]
+        return u, xi_ref
+
+    # ------------------------------------------------------------------ planning
+    def layout(self, state: PlanState) -> Layout:
+        """The horizon's variables from this state (initial CoP free at the first plan only)."""
+        return make_layout(self.gait, state.phase, self.horizon, self.boxes,
+                           free_T=self.free_T, free_df=self.free_df,
+                           free_cop0=self.free_start_cop and self._previous is None)
+
+    def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None) -> Problem:
+        """The replan's Problem; its u0 is the initial guess (reference: zero DCM offsets)."""
+        layout = self.layout(state)
+        df = None
+        if feet_seq is None and self.free_df:
+            df = self.foothold_guess(layout, state)
+            feet_seq = self.nominal_feet(layout, state, df)
+        u0, xi_ref = self.reference(layout, state, feet_seq)
+        if df is not None:
+            sw = layout.df_idx[:, 0] >= 0
+            u0[layout.df_idx[sw]] = df[sw]
+        if self.dcm_variables:
+            u0[layout.dp_idx] = 0.0
+            return Problem(layout, state, u0, xi_ref, fixed_footholds)
+        u0[layout.dp_idx] = np.clip(u0[layout.dp_idx], layout.lo[layout.dp_idx],
+                                    layout.hi[layout.dp_idx])
+        return Problem(layout, state, u0, None, fixed_footholds)
+
+    def warm_guess(self, pb: Problem) -> Problem:
+        """The previous solution shifted by one phase (its first phase was executed)."""
+        prev, u_prev, layout = self._previous, self._previous_u, pb.layout
+        if prev is None or prev.layout.phase_index[1:] != layout.phase_index[:-1]:
+            return pb
+        pl = prev.layout
+        u = pb.u0.copy()
+        for j in range(layout.horizon - 1):
+            u[layout.t_idx[j]] = u_prev[pl.t_idx[j + 1]]
+            u[layout.dp_idx[j]] = u_prev[pl.dp_idx[j + 1]]
+            if layout.df_idx[j, 0] >= 0:
+                u[layout.df_idx[j]] = u_prev[pl.df_idx[j + 1]]
+        xi = pb.xi_ref
+        if xi is not None and prev.xi_ref is not None:
+            xi = pb.xi_ref.copy()
+            xi[:-1] = prev.xi_ref[1:] + u_prev[pl.dp_idx[1:]]  # the previous plan's DCM ends
+            xi[-1] = xi[-2] + pb.xi_ref[-1] - pb.xi_ref[-2]  # appended phase: fresh step
+            u[layout.dp_idx[:-1]] = 0.0
+        return replace(pb, u0=u, xi_ref=xi)
+
+    def stds(self, layout: Layout) -> NDArray:
+        """Per-variable multipliers of sigma0 (n_free,): the groups differ in sensitivity by
+        orders of magnitude (a CoP centimetre matters more than a foothold centimetre)."""
+        s = np.full(layout.n, self.sigma_groups["foothold"])
+        s[layout.t_idx] = self.sigma_groups["duration"]
+        s[layout.dp_idx] = self.sigma_groups["cop"]
+        if layout.cop0_idx is not None:
+            s[layout.cop0_idx] = self.sigma_groups["cop"]
+        return s[layout.free]
+
+    def optimize(self, pb: Problem):
+        """CMA-ES from pb.u0; returns (best u (n,), optimizer Result)."""
+        def objective(z: NDArray) -> NDArray:
+            u, excess = pb.layout.unscale(z, pb.u0)
+            return self.evaluate(u, pb, excess)[0]
+
+        seed = int(self.rng.integers(2**31 - 1))
+        res = minimize(objective, pb.layout.scale(pb.u0), self.settings, seed, self.stds(pb.layout))
+        u, _ = pb.layout.unscale(res.z[None, :], pb.u0)
+        return u[0], res
+
+    def plan(self, state: PlanState) -> PhasePlan:
+        """Optimize the horizon from ``state``; phases[0] is the one to execute."""
+        t0 = time.perf_counter()
+        pb = self.problem(state)
+        if self.warm_start:
+            pb = self.warm_guess(pb)
+        u, res = self.optimize(pb)
+        self._previous, self._previous_u = pb, u
+        ms = (time.perf_counter() - t0) * 1e3
+        return self.to_plan(u, pb, ms, res)
+
+    def to_plan(self, u: NDArray, pb: Problem, ms: float, res) -> PhasePlan:
+        """The PhasePlan of one parameter vector u (n,)."""
+        traj = self.simulate(u[None, :], pb)
+        total, terms = self.evaluate(u[None, :], pb)
+        layout, state = pb.layout, pb.state
+        phases, t, s = [], float(state.t), 0
+        for j, leg in enumerate(layout.swing_leg):
+            feet = {lg: traj.feet[0, j, i].copy() for i, lg in enumerate(CCW)}
+            fh = None
+            if leg is not None:
+                fh = traj.footholds[0, s].copy()
+                s += 1
+            phases.append(Phase(
+                index=layout.phase_index[j], swing_leg=leg, t_start=t,
+                duration=float(traj.T[0, j]), com0=traj.com0[0, j].copy(),
+                vel0=traj.vel0[0, j].copy(), cop0=traj.cop0[0, j].copy(),
+                cop_shift=traj.dp[0, j].copy(), height=float(traj.height[0, j]), foothold=fh,
+                stance={lg: f for lg, f in feet.items() if lg != leg},
+            ))
+            t += float(traj.T[0, j])
+        info = {"evaluations": res.evaluations, "iterations": res.iterations,
+                "history": res.history, "terms": {k: float(v[0]) for k, v in terms.items()}}
+        return PhasePlan(phases=tuple(phases), planning_ms=ms, cost=float(total[0]), info=info)

@@ -1,0 +1,208 @@
+"""S(U): the trajectory of a horizon for a whole CMA-ES population, in one vectorized rollout.
+
+From a PlanState and parameter vectors u (P, n) (planning/variables.py), :class:`HorizonModel`
+rolls the cart-table closed form (planning/cart_table.py) through the horizon's phases: a Python
+loop over the H phases only, each vectorized over the P candidates; everything that does not
+feed the next phase (energy, support-polygon margins, pendulum lengths) is computed after the
+loop for all phases at once. The resulting :class:`Trajectory` is what the cost terms read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from locoplan.planning import cart_table
+from locoplan.planning.gait import Gait
+from locoplan.planning.plan import PlanState
+from locoplan.planning.variables import Layout
+
+CCW = ("lf", "lh", "rh", "rf")  # counter-clockwise order of the feet seen from above
+
+
+def rot2(yaw: float) -> NDArray:
+    """2-D rotation matrix of a yaw [rad]."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass
+class Trajectory:
+    """S(U) of a population: P candidates, H phases, K CoP samples per phase (world frame).
+
+    T, t_end (P, H) [s]; com0, vel0, cop0, dp, com_end (P, H, 2) [m], [m/s]; vel_end (P, H, 2);
+    height (P, H) [m] pendulum length used; energy (P, H) [m^2/s^3]; travel (P, H) [m] CoM
+    displacement along the heading at each phase end; footholds (P, S, 3) [m] of the S swing
+    phases; cop_margin (P, H, K) [m]; pend_length (P, H, 2) [m]; dcm_margin (P,) [m];
+    feet (P, H, 4, 3) [m]: the feet (CCW order) at each phase start.
+    """
+
+    T: NDArray
+    t_end: NDArray
+    com0: NDArray
+    vel0: NDArray
+    cop0: NDArray
+    dp: NDArray
+    com_end: NDArray
+    vel_end: NDArray
+    height: NDArray
+    energy: NDArray
+    travel: NDArray
+    footholds: NDArray
+    cop_margin: NDArray
+    pend_length: NDArray
+    dcm_margin: NDArray
+    feet: NDArray
+
+
+def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:
+    """Signed distance [m] (..., K) of points (..., K, 2) to convex ccw polygons given by their
+    edges starts -> ends (..., m, 2) (positive inside, by the most violated edge)."""
+    d = ends - starts
+    n = np.stack([-d[..., 1], d[..., 0]], axis=-1)
+    n /= np.sqrt((n * n).sum(-1, keepdims=True)) + 1e-12
+    c = -(n * starts).sum(-1)
+    dist = np.einsum("...ki,...mi->...km", pts, n) + c[..., None, :]
+    return dist.min(axis=-1)
+
+
+def batch_plane(pts: NDArray) -> tuple[NDArray, NDArray]:
+    """Slopes (a, b), each (P,), of the least-squares planes z = a x + b y + c through P point
+    sets (P, m, 3), m >= 3, not collinear."""
+    c = pts - pts.mean(axis=1, keepdims=True)
+    x, y, z = c[..., 0], c[..., 1], c[..., 2]
+    sxx, syy, sxy = (x * x).sum(1), (y * y).sum(1), (x * y).sum(1)
+    sxz, syz = (x * z).sum(1), (y * z).sum(1)
+    det = sxx * syy - sxy * sxy + 1e-12
+    return (syy * sxz - sxy * syz) / det, (sxx * syz - sxy * sxz) / det
+
+
+def phase_end(x0: NDArray, v0: NDArray, p0: NDArray, dp: NDArray, T: NDArray, w: NDArray
+              ) -> tuple[NDArray, NDArray]:
+    """cart_table.end_state in fewer numpy calls: CoM (P, 2) [m] and velocity (P, 2) [m/s] at
+    t = T (P,) [s]; x0, v0, p0, dp (P, 2), w (P,) [1/s]."""
+    w_, T_ = w[:, None], T[:, None]
+    e = np.exp(w_ * T_)
+    ei = 1.0 / e
+    a = 0.5 * (x0 - p0)
+    b = (v0 * T_ - dp) / (2.0 * w_ * T_)
+    b1, b2 = a + b, a - b
+    return b1 * e + b2 * ei + p0 + dp, w_ * (b1 * e - b2 * ei) + dp / T_
+
+
+class HorizonModel:
+    """S(U): the horizon's trajectory for a population of parameter vectors.
+
+    robot: RobotModel (nominal_feet, com_height); heightmap: HeightMap; gait: Gait;
+    foothold_lead: fraction of the stance travel v (cycle - T_swing) added ahead of the nominal
+    foothold so the leg sweeps about its hip (0: the paper's foothold); lateral_from_path: place
+    footholds laterally from the commanded path instead of the swaying CoM; samples: K CoP
+    samples per phase for the stability term.
+    """
+
+    def __init__(self, robot, heightmap, gait: Gait, foothold_lead: float,
+                 lateral_from_path: bool, samples: int) -> None:
+        self.hm = heightmap
+        self.gait = gait
+        self.h_nom = float(robot.com_height)
+        lead = foothold_lead * gait.velocity * (gait.cycle_duration - gait.swing_duration)
+        self.offsets = {leg: np.asarray(robot.nominal_feet[leg][:2], float) + [lead, 0.0]
+                        for leg in CCW}
+        self.lateral_from_path = lateral_from_path
+        self.s = np.linspace(0.0, 1.0, max(2, int(samples)))
+        self.support = {leg: [i for i, lg in enumerate(CCW) if lg != leg]
+                        for leg in (*CCW, None)}
+        # Edges of each phase's support polygon as (from, to) foot indices in CCW order; a
+        # triangle repeats its first edge so that every phase has four.
+        edges = []
+        for leg in gait.sequence:
+            sup = self.support[None if leg == "stance" else leg]
+            e = [(sup[k], sup[(k + 1) % len(sup)]) for k in range(len(sup))]
+            edges.append((e + e)[:4])
+        self._edges = np.array(edges)  # (n_phases, 4, 2)
+
+    def simulate(self, u: NDArray, layout: Layout, state: PlanState,
+                 fixed_footholds: NDArray | None = None, xi_ref: NDArray | None = None
+                 ) -> Trajectory:
+        """Roll out u (P, n). fixed_footholds (H, 2) [m]: world footholds (decoupled planner)
+        used instead of CoM + offset + df for the swing phases (rows of stance phases unused).
+
+        xi_ref (H, 2) [m]: if given, the CoP entries of u are not the shifts dp but offsets of
+        the DCM (xi = x + x'/w) at each phase end from xi_ref; the linear CoP shift that
+        reaches xi_ref + offset from the candidate's own phase-start state is solved in closed
+        form. Same trajectories, without the e^{w t} sensitivity of dp over the horizon.
+        """
+        T, dp, df = layout.split(u)
+        if xi_ref is not None:
+            target = xi_ref[None] + dp
+            dp = np.empty_like(dp)
+        P, H = T.shape
+        R = rot2(state.yaw)
+        heading, lateral = R[:, 0], R[:, 1]
+        feet = np.empty((P, H + 1, 4, 3))
+        feet[:, 0] = [state.feet[leg] for leg in CCW]
+        x = np.empty((P, H + 1, 2))  # CoM at each phase start (and the horizon end)
+        v = np.empty((P, H + 1, 2))
+        p = np.empty((P, H + 1, 2))
+        x[:, 0], v[:, 0], p[:, 0] = state.com, state.com_vel, state.cop
+        if layout.cop0_idx is not None:
+            p[:, 0] += u[:, layout.cop0_idx]
+        p[:, 1:] = p[:, :1] + np.cumsum(dp, axis=1)
+        slope = np.empty((P, H, 2))
+        w = np.empty((P, H))
+        for j, leg in enumerate(layout.swing_leg):
+            fj = feet[:, j]
+            feet[:, j + 1] = fj
+            a, b = batch_plane(fj[:, self.support[leg]])
+            slope[:, j, 0], slope[:, j, 1] = a, b
+            dx = x[:, j] - p[:, j]
+            h = self.h_nom + a * dx[:, 0] + b * dx[:, 1]
+            w[:, j] = wj = np.sqrt(cart_table.GRAVITY
+                                   / np.clip(h, 0.5 * self.h_nom, 1.5 * self.h_nom))
+            if xi_ref is not None:
+                e, wT = np.exp(wj * T[:, j])[:, None], (wj * T[:, j])[:, None]
+                xi = x[:, j] + v[:, j] / wj[:, None]
+                dp[:, j] = (target[:, j] - p[:, j] - (xi - p[:, j]) * e) * wT / (wT + 1 - e)
+                p[:, j + 1] = p[:, j] + dp[:, j]
+            x[:, j + 1], v[:, j + 1] = phase_end(x[:, j], v[:, j], p[:, j], dp[:, j], T[:, j], wj)
+            if leg is not None:
+                i = CCW.index(leg)
+                if fixed_footholds is not None:
+                    xy = np.broadcast_to(fixed_footholds[j], (P, 2))
+                else:
+                    xe = x[:, j + 1]
+                    xy = xe + (self.offsets[leg] + df[:, j]) @ R.T
+                    if self.lateral_from_path:
+                        off = xe @ lateral - state.lateral_ref * lateral[1]
+                        xy = xy - off[:, None] * lateral
+                feet[:, j + 1, i, :2] = xy
+                feet[:, j + 1, i, 2] = self.hm.height(xy[:, 0], xy[:, 1])
+        # Everything below is batched over all phases at once.
+        x0, p0 = x[:, :-1], p[:, :-1]
+        energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w)
+        h = self.h_nom + ((x0 - p0) * slope).sum(-1)
+        dxe = x[:, 1:] - p[:, 1:]
+        he = self.h_nom + (dxe * slope).sum(-1)
+        pend = np.stack([np.sqrt(((x0 - p0) ** 2).sum(-1) + h * h),
+                         np.sqrt((dxe * dxe).sum(-1) + he * he)], axis=-1)
+        poly = feet[:, :-1, :, :2]
+        sel = np.arange(H)[:, None]
+        edges = self._edges[np.asarray(layout.phase_index) % len(self._edges)]
+        starts, ends = poly[:, sel, edges[..., 0]], poly[:, sel, edges[..., 1]]
+        samples = p0[:, :, None, :] + self.s[None, None, :, None] * dp[:, :, None, :]
+        cop_margin = batch_distance(starts, ends, samples)
+        xi = x[:, -1] + v[:, -1] / w[:, -1:]
+        last = feet[:, -1, :, :2]
+        dcm_margin = batch_distance(last, np.roll(last, -1, axis=1), xi[:, None, :])[:, 0]
+        swings = [j for j, leg in enumerate(layout.swing_leg) if leg is not None]
+        fh = feet[:, [j + 1 for j in swings], [CCW.index(layout.swing_leg[j]) for j in swings]]
+        return Trajectory(
+            T=T, t_end=np.cumsum(T, axis=1), com0=x0, vel0=v[:, :-1], cop0=p0, dp=dp,
+            com_end=x[:, 1:], vel_end=v[:, 1:], height=h, energy=energy,
+            travel=(x[:, 1:] - x[:, :1]) @ heading, footholds=fh, cop_margin=cop_margin,
+            pend_length=pend, dcm_margin=dcm_margin, feet=feet[:, :-1],
+        )
+
+

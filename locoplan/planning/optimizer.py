@@ -1,0 +1,106 @@
+"""CMA-ES (the ``cma`` package, ask/tell) over variables scaled to [0, 10], on a time budget.
+
+The objective takes the whole population at once, (P, n) -> (P,). Random draws come from a
+numpy Generator seeded by the caller (cma's own option ``seed`` would reseed numpy's global
+state): same seed, same result. Stopping: an iteration cap, or no relative improvement of the
+best value by more than ``tol_rel`` over ``patience`` iterations (cma's own tolfun looks back
+10 + 30 n / popsize iterations, longer than our whole budget).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import cma
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class CMASettings:
+    """popsize: candidates per iteration; sigma0: initial step [scaled units, box = 10];
+    max_iter: iteration cap; patience, tol_rel: stall rule; diagonal: diagonal covariance only
+    (cheaper per iteration)."""
+
+    popsize: int = 16
+    sigma0: float = 1.5
+    max_iter: int = 40
+    patience: int = 8
+    tol_rel: float = 1e-3
+    diagonal: bool = False
+
+    @classmethod
+    def from_config(cls, c) -> CMASettings:
+        """From a ``planner.cma`` config block (keys as the attributes)."""
+        return cls(
+            popsize=int(c.popsize),
+            sigma0=float(c.sigma0),
+            max_iter=int(c.max_iter),
+            patience=int(c.patience),
+            tol_rel=float(c.tol_rel),
+            diagonal=bool(c.diagonal),
+        )
+
+
+@dataclass
+class Result:
+    """Best point z (n,) [scaled], its value, the evaluation count, the iteration count and the
+    history of (evaluations, best value so far) after each iteration."""
+
+    z: NDArray
+    f: float
+    evaluations: int
+    iterations: int
+    history: list[tuple[int, float]] = field(default_factory=list)
+
+
+def minimize(
+    objective: Callable[[NDArray], NDArray],
+    z0: NDArray,
+    settings: CMASettings,
+    seed: int,
+    stds: NDArray | None = None,
+) -> Result:
+    """Minimize ``objective`` from the mean ``z0`` (n,) with CMA-ES; returns the best seen.
+
+    stds (n,): per-variable multipliers of sigma0 (cma's CMA_stds). z0 itself is evaluated
+    first, so the result is never worse than the initial guess.
+    """
+    z0 = np.asarray(z0, dtype=float)
+    draw = np.random.default_rng(seed)
+    opts = {
+        "popsize": settings.popsize,
+        "seed": np.nan,  # do not touch numpy's global state; draws come from `draw`
+        "randn": lambda *shape: draw.standard_normal(shape),
+        "verbose": -9,
+        "verb_log": 0,
+        "verb_disp": 0,
+        "maxiter": settings.max_iter,
+        "tolflatfitness": 10**6,  # plateaus of the cost map are normal; the stall rule decides
+        "CMA_diagonal": bool(settings.diagonal),
+    }
+    if stds is not None:
+        opts["CMA_stds"] = list(np.asarray(stds, dtype=float))
+    es = cma.CMAEvolutionStrategy(z0, settings.sigma0, opts)
+    best_z = z0.copy()
+    best_f = float(objective(z0[None, :])[0])
+    evals = 1
+    history = [(evals, best_f)]
+    stall_ref, stall_it = best_f, 0
+    it = 0
+    while it < settings.max_iter:
+        X = np.asarray(es.ask())
+        f = np.asarray(objective(X), dtype=float)
+        es.tell(list(X), f.tolist())
+        it += 1
+        evals += len(X)
+        i = int(np.argmin(f))
+        if f[i] < best_f:
+            best_f, best_z = float(f[i]), X[i].copy()
+        history.append((evals, best_f))
+        if best_f < stall_ref - settings.tol_rel * max(abs(stall_ref), 1e-9):
+            stall_ref, stall_it = best_f, it
+        elif it - stall_it >= settings.patience:
+            break
+    return Result(z=best_z, f=best_f, evaluations=evals, iterations=it, history=history)

@@ -1,0 +1,129 @@
+"""Plan-only mode (``locoplan plan --no-sim``): replan phase after phase, the state following the
+plan exactly (a kinematic rollout), and write plan.json and plan.png.
+
+Also the foothold check of the Done-when criterion: the clearance of a foothold from the edge of
+the surface it stands on, measured on the height map.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from locoplan.planning.gait import STANCE, Gait, gait_from_config
+from locoplan.planning.plan import PhasePlan, PlanState
+from locoplan.planning.plan_io import plot_plan, write_plan_json
+
+EDGE_STEP = 0.01  # [m] a height change above this is an edge (our choice)
+
+
+def start_state(robot, heightmap, gait: Gait) -> PlanState:
+    """Standing still at the terrain's start: feet at the nominal offsets on the ground, CoM and
+    CoP above the start; the first phase planned is the cycle's last four-leg stance (so the
+    robot shifts its weight before the first swing)."""
+    sx, sy = heightmap.start
+    feet = {}
+    for leg, f in robot.nominal_feet.items():
+        x, y = sx + float(f[0]), sy + float(f[1])
+        feet[leg] = np.array([x, y, float(heightmap.height(x, y))])
+    stances = [k for k, s in enumerate(gait.sequence) if s == STANCE]
+    phase = stances[-1] if stances else 0
+    xy = np.array([sx, sy], dtype=float)
+    return PlanState(t=0.0, com=xy.copy(), com_vel=np.zeros(2), cop=xy.copy(), feet=feet,
+                     phase=phase, yaw=0.0, lateral_ref=float(sy))
+
+
+def edge_clearance(heightmap, x: NDArray, y: NDArray, radius: float = 0.1) -> NDArray:
+    """Distance [m] from each point (x, y) to the edge of the surface under it, (k,).
+
+    The edge lies halfway between the last grid node at the point's height (within EDGE_STEP)
+    and the first node that is not; nodes up to ``radius`` away are searched (``radius`` if no
+    edge is nearer). A point over a hole has clearance 0.
+    """
+    x, y = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+    res = heightmap.resolution
+    n = int(np.ceil(radius / res)) + 1
+    out = np.empty(len(x))
+    for k in range(len(x)):
+        ix = np.round((x[k] - heightmap.origin[0]) / res) + np.arange(-n, n + 1)
+        iy = np.round((y[k] - heightmap.origin[1]) / res) + np.arange(-n, n + 1)
+        gx = heightmap.origin[0] + ix * res
+        gy = heightmap.origin[1] + iy * res
+        X, Y = np.meshgrid(gx, gy)
+        z0 = float(heightmap.height(x[k], y[k]))
+        Z = heightmap.height(X, Y)
+        d = np.hypot(X - x[k], Y - y[k])
+        edge = (np.abs(Z - z0) > EDGE_STEP) & (d <= radius)
+        out[k] = min(radius, float(d[edge].min()) - res / 2) if edge.any() else radius
+        if bool(heightmap.is_hole(x[k], y[k])):
+            out[k] = 0.0
+    return np.maximum(out, 0.0)
+
+
+def build(cfg):
+    """(robot, heightmap, costmap, planner, gait, rng) as the trial builds them for cfg.seed."""
+    from locoplan.planning.factory import make_planner
+    from locoplan.robot.model import load_robot
+    from locoplan.terrain import CostMap, build_heightmap
+
+    rng = np.random.default_rng(int(cfg.seed))
+    robot = load_robot(cfg.robot)
+    hm = build_heightmap(cfg.terrain, rng, set(cfg.terrain.keys()))
+    cm = CostMap(hm, cfg.costmap)
+    planner = make_planner(cfg, robot, hm, cm, rng)
+    return robot, hm, cm, planner, gait_from_config(cfg.gait), rng
+
+
+def rollout_plans(cfg, max_phases: int = 200) -> tuple[list[PhasePlan], Any]:
+    """Replan from the start until the CoM passes the goal (or ``max_phases``); returns the
+    plans (one per executed phase) and the cost map."""
+    robot, hm, cm, planner, gait, _ = build(cfg)
+    state = start_state(robot, hm, gait)
+    plans: list[PhasePlan] = []
+    while len(plans) < max_phases and state.com[0] < hm.goal_x:
+        plan = planner.plan(state)
+        plans.append(plan)
+        state = plan.next_state()
+        state = PlanState(t=state.t, com=state.com, com_vel=state.com_vel, cop=state.cop,
+                          feet=state.feet, phase=state.phase, yaw=0.0,
+                          lateral_ref=float(hm.start[1]))
+    return plans, cm
+
+
+def rollout(cfg, out_dir: str | Path, max_phases: int = 200) -> dict[str, Any]:
+    """Plan the whole course kinematically; write plan.json and plan.png into out_dir.
+
+    Returns a summary: reached (bool), phases, distance [m], duration [s], velocity [m/s],
+    planning_ms median / p95 / max, the smallest foothold edge clearance [m], paths written.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    plans, cm = rollout_plans(cfg, max_phases)
+    hm = cm.heightmap
+    last = plans[-1].current
+    x_end, _, _ = last.end()
+    fh = [ph.foothold for ph in (p.current for p in plans) if ph.foothold is not None]
+    clear = edge_clearance(hm, *np.array(fh)[:, :2].T) if fh else np.zeros(0)
+    ms = np.array([p.planning_ms for p in plans])
+    summary = {
+        "planner": str(cfg.planner.name),
+        "seed": int(cfg.seed),
+        "reached": bool(x_end[0] >= hm.goal_x),
+        "phases": len(plans),
+        "distance": float(x_end[0] - hm.start[0]),
+        "duration": float(last.t_end),
+        "velocity": float((x_end[0] - hm.start[0]) / last.t_end),
+        "planning_ms_median": float(np.median(ms)),
+        "planning_ms_p95": float(np.percentile(ms, 95)),
+        "planning_ms_max": float(ms.max()),
+        "min_edge_clearance": float(clear.min()) if len(clear) else None,
+    }
+    rec = write_plan_json(out / "plan.json", plans, {"summary": summary,
+                                                     "edge_clearance": clear.tolist()})
+    plot_plan(out / "plan.png", rec, cm)
+    summary["plan_json"] = str(out / "plan.json")
+    summary["plan_png"] = str(out / "plan.png")
+    return summary

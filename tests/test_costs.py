@@ -1,0 +1,98 @@
+"""Cost terms and the vectorized geometry of the horizon model, against hand-computed cases and
+the scalar helpers they vectorize (support.py, cart_table.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from locoplan.planning import cart_table, costs, support
+from locoplan.planning.horizon import batch_distance, batch_plane, phase_end
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])  # ccw unit square
+
+
+def test_step_terms_are_squares_of_summed_deviations():
+    t_end = np.array([[0.5, 1.0, 1.5], [0.4, 0.8, 1.2]])
+    t_nom = np.array([0.5, 1.0, 1.5])
+    np.testing.assert_allclose(costs.step_duration(t_end, t_nom), [0.0, (0.1 + 0.2 + 0.3) ** 2])
+    d = np.array([[0.1, 0.2, 0.3]])
+    assert costs.step_length(d, np.array([0.0, 0.0, 0.0]))[0] == pytest.approx(0.36)
+
+
+def test_velocity_tracking_by_hand():
+    disp = np.array([[0.3, 0.0], [0.6, 0.12]])
+    out = costs.velocity(disp, np.array([2.0, 2.0]), np.array([0.15, 0.0]))
+    np.testing.assert_allclose(out, [0.0, 0.15**2 + 0.06**2])
+
+
+def test_terrain_penalty_above_threshold_and_holes():
+    cost = np.array([[0.0, 0.5, 0.9, 0.2]])
+    hole = np.array([[False, False, False, True]])
+    # 0 + 0.5 + (0.9 + 2 * 0.5^2) + (1 + 2 * 1^2)
+    assert costs.terrain(cost, hole, 0.8, 2.0)[0] == pytest.approx(0.5 + 1.4 + 3.0)
+
+
+def test_stability_counts_margin_violations_only():
+    margins = np.array([[[0.3, 0.2, 0.12]], [[0.05, -0.1, 0.2]]])  # (P=2, H=1, K=3)
+    np.testing.assert_allclose(costs.stability(margins, 0.1), [0.0, 0.05 + 0.2])
+
+
+def test_pendulum_band():
+    L = np.array([[[0.55, 0.56]], [[0.40, 0.70]]])
+    np.testing.assert_allclose(costs.pendulum(L, 0.45, 0.65), [0.0, 0.05 + 0.05])
+
+
+def test_batch_distance_matches_support_signed_distance():
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-0.5, 1.5, (5, 7, 2))
+    poly = np.broadcast_to(SQUARE, (5, 4, 2))
+    d = batch_distance(poly, np.roll(poly, -1, axis=1), pts)
+    ref = support.signed_distance(support.edge_lines(SQUARE), pts)
+    np.testing.assert_allclose(d, ref, atol=1e-12)
+    assert batch_distance(SQUARE[None], np.roll(SQUARE, -1, 0)[None],
+                          np.array([[[0.5, 0.5]]]))[0, 0] == pytest.approx(0.5)
+
+
+def test_batch_plane_matches_least_squares_fit():
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-0.4, 0.4, (6, 4, 3))
+    a, b = batch_plane(pts)
+    for i in range(6):
+        (ra, rb), _ = support.fit_plane(pts[i])
+        assert a[i] == pytest.approx(ra, abs=1e-9)
+        assert b[i] == pytest.approx(rb, abs=1e-9)
+
+
+def test_phase_end_matches_cart_table():
+    rng = np.random.default_rng(2)
+    x0, v0, p0, dp = (rng.uniform(-0.3, 0.3, (9, 2)) for _ in range(4))
+    T, w = rng.uniform(0.2, 0.9, 9), cart_table.omega(rng.uniform(0.45, 0.65, 9))
+    x, v = phase_end(x0, v0, p0, dp, T, w)
+    xr, vr = cart_table.end_state(x0, v0, p0, dp, T, w)
+    np.testing.assert_allclose(x, xr, atol=1e-12)
+    np.testing.assert_allclose(v, vr, atol=1e-12)
+
+
+class _Grid:
+    """A tiny cost map: 1 outside a 0.2 m square stone centred at (1, 0), 0 on it."""
+
+    def cost(self, x, y):
+        return np.where((np.abs(np.asarray(x) - 1.0) < 0.1) & (np.abs(np.asarray(y)) < 0.1),
+                        0.0, 1.0)
+
+
+class _Flat:
+    def is_hole(self, x, y):
+        return np.zeros(np.broadcast(x, y).shape, dtype=bool)
+
+    def contains(self, x, y):
+        return np.ones(np.broadcast(x, y).shape, dtype=bool)
+
+
+def test_best_offsets_finds_the_stone_and_prefers_the_nominal():
+    nominal = np.array([[0.88, 0.05], [1.0, 0.0]])
+    off = costs.best_offsets(_Grid(), _Flat(), nominal, (0.34, 0.28), 0.02)
+    end = nominal + off
+    assert np.all(np.abs(end[:, 0] - 1.0) < 0.1) and np.all(np.abs(end[:, 1]) < 0.1)
+    np.testing.assert_allclose(off[1], [0.0, 0.0], atol=1e-9)  # already on the stone

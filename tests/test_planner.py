@@ -1,0 +1,143 @@
+"""The coupled and decoupled planners on known terrains (the real flat and stepping-stone
+generators): optimization pays, the command is tracked, every in-bounds candidate is finite,
+the same seed gives the same plan, footholds avoid the gaps."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from locoplan.config import compose_config
+from locoplan.planning.factory import make_planner
+from locoplan.planning.rollout import build, edge_clearance, rollout_plans, start_state
+from locoplan.terrain import HeightMap
+
+
+def setup(terrain: str, planner: str = "coupled", seed: int = 0, *over: str):
+    cfg = compose_config([f"terrain={terrain}", f"planner={planner}", f"seed={seed}", *over])
+    robot, hm, cm, pl, gait, _rng = build(cfg)
+    return cfg, robot, hm, cm, pl, gait
+
+
+def walking_state(pl, hm, robot, gait, phases: int = 4):
+    """A mid-walk state: a few replans from the start, the state following the plan."""
+    st = start_state(robot, hm, gait)
+    for _ in range(phases):
+        st = replace(pl.plan(st).next_state(), lateral_ref=float(hm.start[1]))
+    return st
+
+
+def nominal_vector(pb):
+    """Nominal durations, no foothold shift, the reference CoP law (the planner's initial
+    guess with its foothold search undone)."""
+    u = pb.u0.copy()
+    lay = pb.layout
+    sw = lay.df_idx[:, 0] >= 0
+    u[lay.df_idx[sw]] = 0.0
+    u[lay.t_idx] = lay.nominal[lay.t_idx]
+    return u
+
+
+def test_optimized_plan_beats_the_nominal_plan_on_stepping_stones():
+    _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones")
+    st = walking_state(pl, hm, robot, gait, phases=3)
+    better = 0
+    for _ in range(4):
+        pb = pl.problem(st)
+        f_nom = float(pl.evaluate(nominal_vector(pb)[None], pb)[0][0])
+        plan = pl.plan(st)
+        assert plan.cost <= f_nom
+        better += plan.cost < f_nom
+        st = replace(plan.next_state(), lateral_ref=float(hm.start[1]))
+    assert better == 4
+
+
+@pytest.mark.parametrize("planner", ["coupled", "decoupled"])
+def test_planned_velocity_matches_the_command_on_flat_ground(planner):
+    cfg = compose_config(["terrain=flat", f"planner={planner}", "seed=0",
+                          "planner.weights.terrain=0.0", "terrain.goal_x=2.5"])
+    plans, _ = rollout_plans(cfg)
+    cyc = len(cfg.gait.sequence)
+    steady = [p.current for p in plans[cyc:]]  # after the first cycle from rest
+    x0, t0 = steady[0].com0[0], steady[0].t_start
+    x1, t1 = steady[-1].end()[0][0], steady[-1].t_end
+    v = (x1 - x0) / (t1 - t0)
+    assert v == pytest.approx(float(cfg.gait.velocity), rel=0.10)
+
+
+@pytest.mark.parametrize("planner", ["coupled", "decoupled"])
+def test_every_in_bounds_candidate_has_a_finite_cost(planner):
+    _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones", planner)
+    rng = np.random.default_rng(5)
+    for st in (start_state(robot, hm, gait), walking_state(pl, hm, robot, gait, 2)):
+        pb = pl.problem(st)
+        z = rng.uniform(0.0, 10.0, (400, pb.layout.n_free))
+        z[:8] = np.repeat([[0.0], [10.0]], 4, axis=0)  # box corners
+        u, excess = pb.layout.unscale(z, pb.u0)
+        assert np.all(excess == 0)
+        total, terms = pl.evaluate(u, pb, excess)
+        assert np.all(np.isfinite(total))
+        for name, val in terms.items():
+            assert np.all(np.isfinite(val)), name
+
+
+@pytest.mark.parametrize("planner", ["coupled", "decoupled"])
+def test_same_seed_gives_the_same_plan(planner):
+    def plans(seed):
+        _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones", planner, seed)
+        st = start_state(robot, hm, gait)
+        out = []
+        for _ in range(3):
+            p = pl.plan(st)
+            out.append(p)
+            st = p.next_state()
+        return out
+
+    a, b, c = plans(3), plans(3), plans(4)
+    for pa, pb in zip(a, b):
+        assert pa.cost == pb.cost
+        for qa, qb in zip(pa.phases, pb.phases):
+            assert qa.duration == qb.duration
+            np.testing.assert_array_equal(qa.cop_shift, qb.cop_shift)
+            if qa.foothold is not None:
+                np.testing.assert_array_equal(qa.foothold, qb.foothold)
+    assert any(pa.cost != pc.cost for pa, pc in zip(a, c))
+
+
+def test_coupled_footholds_stay_on_stones_for_one_seed():
+    """The Done-when check (all of seeds 0..19 in the benchmark), here for one seed."""
+    cfg = compose_config(["terrain=stepping_stones", "planner=coupled", "seed=7"])
+    plans, cm = rollout_plans(cfg)
+    hm = cm.heightmap
+    fh = np.array([p.current.foothold for p in plans if p.current.foothold is not None])
+    assert plans[-1].current.end()[0][0] >= hm.goal_x
+    assert not hm.is_hole(fh[:, 0], fh[:, 1]).any()
+    assert edge_clearance(hm, fh[:, 0], fh[:, 1]).min() >= 0.02
+
+
+def test_edge_clearance_on_a_known_stone():
+    """The check itself, on a hand-made map: one 22 cm stone (nodes x 1.00..1.22, y 0.20..0.42)
+    16 cm above a pit, 2 cm grid. Its edge lies between the last stone node and the first pit
+    node, so the clearance of a point is known to within a cell."""
+    xs, ys = np.arange(0.0, 2.0001, 0.02), np.arange(-0.4, 0.8001, 0.02)
+    z = np.zeros((len(ys), len(xs)))
+    inside = ((xs[None, :] > 0.99) & (xs[None, :] < 1.23)
+              & (ys[:, None] > 0.19) & (ys[:, None] < 0.43))
+    z[inside] = 0.16
+    hm = HeightMap(z=z, resolution=0.02, origin=(0.0, -0.4), hole_below=0.05)
+    c = edge_clearance(hm, np.array([1.11, 1.02, 1.11, 1.5]), np.array([0.31, 0.31, 0.22, 0.3]),
+                       radius=0.2)
+    assert c[0] == pytest.approx(0.12, abs=0.011)  # centre: 0.13 to the pit nodes - 0.01
+    assert c[1] == pytest.approx(0.03, abs=0.011)
+    assert c[2] == pytest.approx(0.03, abs=0.011)
+    assert c[3] == 0.0  # over the pit
+
+
+def test_factory_builds_both_planners():
+    _cfg, robot, hm, cm, pl, _gait = setup("flat", "decoupled")
+    assert type(pl).__name__ == "DecoupledPlanner"
+    c2 = compose_config(["terrain=flat", "planner=coupled"])
+    assert type(make_planner(c2, robot, hm, cm, np.random.default_rng(0))).__name__ \
+        == "CoupledPlanner"
