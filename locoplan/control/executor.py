@@ -10,6 +10,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from locoplan.control.attitude import (
+    AttitudeSpline,
+    max_angular_acceleration,
+    plane_attitude,
+    rotation,
+)
 from locoplan.control.swing import quintic, swing_reference
 from locoplan.control.wbc import Reference
 from locoplan.planning import support
@@ -25,7 +31,8 @@ def support_height(feet: dict[str, NDArray], xy: NDArray) -> float:
 class PhaseExecutor:
     """Per-leg state and the Reference for a phase. Feet positions are foot *centres* [m]."""
 
-    def __init__(self, robot, heightmap, gait, ccfg, feet_centres: dict[str, NDArray]) -> None:
+    def __init__(self, robot, heightmap, gait, ccfg, feet_centres: dict[str, NDArray],
+                 stability_margin: float = 0.1) -> None:
         self.robot = robot
         self.hm = heightmap
         self.gait = gait
@@ -43,6 +50,11 @@ class PhaseExecutor:
         self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
         self.apex = 0.0
         self.touched_at: float | None = None  # early touch-down time of the swing foot [s]
+        # Attitude: follow this fraction of the support plane's roll and pitch, with the
+        # flywheel model's acceleration bound for the planner's stability margin.
+        self.attitude_follow = float(ccfg.attitude_follow)
+        self.acc_max = max_angular_acceleration(robot.inertia, robot.mass, stability_margin)
+        self.attitude = AttitudeSpline(0.0, 1.0, np.zeros(2), np.zeros(2), np.zeros(2))
 
     def _normal(self, centre: NDArray) -> NDArray:
         return self.hm.normal(np.array(centre[0]), np.array(centre[1])).reshape(3)
@@ -70,6 +82,12 @@ class PhaseExecutor:
         else:
             self.liftoff = self.target = None
             self.z1 = support_height(pts, phase.end()[0])
+            end_pts = pts
+        th0, w0, _ = self.attitude(phase.t_start)
+        target = self.attitude_follow * plane_attitude(np.array(list(end_pts.values())), self.yaw)
+        self.attitude = AttitudeSpline.plan(
+            phase.t_start, phase.duration, th0, w0, target, self.acc_max
+        )
 
     def swing_apex(self, p0: NDArray, p1: NDArray, samples: int = 24) -> float:
         """Apex height [m] of the foot centre: the step height above the highest ground along
@@ -108,8 +126,11 @@ class PhaseExecutor:
         z = self.z0 + (self.z1 - self.z0) * b + h
         vz = (self.z1 - self.z0) * db / max(ph.duration, 1e-3)
         az = (self.z1 - self.z0) * ddb / max(ph.duration, 1e-3) ** 2
+        (roll, pitch), rate, acc = self.attitude(t)
+        rot = rotation(roll, pitch, self.yaw)
         c, sn = np.cos(self.yaw), np.sin(self.yaw)
-        rot = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+        omega = np.array([c * rate[0] - sn * rate[1], sn * rate[0] + c * rate[1], 0.0])
+        omega_dot = np.array([c * acc[0] - sn * acc[1], sn * acc[0] + c * acc[1], 0.0])
         stance: dict[str, float] = {}
         normals: dict[str, NDArray] = {}
         pos = dict(self.feet)
@@ -135,8 +156,8 @@ class PhaseExecutor:
             com_vel=np.array([vxy[0], vxy[1], vz]),
             com_acc=np.array([axy[0], axy[1], az]),
             rot=rot,
-            omega=np.zeros(3),
-            omega_dot=np.zeros(3),
+            omega=omega,
+            omega_dot=omega_dot,
             stance=stance,
             normals=normals,
             feet_pos=pos,

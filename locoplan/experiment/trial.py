@@ -68,7 +68,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     n_sub = max(1, int(round(1.0 / (float(cfg.controller.rate) * dt))))
     d = sim.d
     feet0 = {leg: d.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
-    ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0)
+    ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0,
+                       float(cfg.planner.stability_margin))
     com0, _ = ctrl.com_state(d)
     start_x = float(com0[0])
     lateral = float(hm.start[1])
