@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
-import json
-import shutil
-import sys
-import time
-from pathlib import Path
-from typing import Annotated
+import os
 
-import typer
+# One BLAS thread: the planner's small eigen-solves (cma) are 3-5x slower with threaded BLAS,
+# and sweeps run one trial per core anyway. Set before numpy is imported; a user's value wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from locoplan.errors import LocoplanError
+import json  # noqa: E402
+import shutil  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Annotated  # noqa: E402
+
+import typer  # noqa: E402
+
+from locoplan.errors import LocoplanError  # noqa: E402
 
 app = typer.Typer(
     add_completion=False,
