@@ -50,6 +50,15 @@ class PhaseExecutor:
         self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
         self.apex = 0.0
         self.touched_at: float | None = None  # early touch-down time of the swing foot [s]
+        # Late touch-down: past the phase end a swing foot keeps reaching down this far [m]
+        # over this long [s]; step reflex: a foot that hits something early in its swing lifts
+        # this much higher [m] and retries (our choices).
+        self.reach_down = float(ccfg.late_reach_down)
+        self.reach_time = float(ccfg.late_reach_time)
+        self.reflex_lift = float(ccfg.reflex_lift)
+        self.reflexes = 0
+        self._swing_t0 = 0.0
+        self._swing_T = 1.0
         # Attitude: follow this fraction of the support plane's roll and pitch, with the
         # flywheel model's acceleration bound for the planner's stability margin.
         self.attitude_follow = float(ccfg.attitude_follow)
@@ -79,6 +88,7 @@ class PhaseExecutor:
             self.z1 = support_height(end_pts, com_end)
             self.apex = self.swing_apex(self.liftoff, self.target)
             self.touched_at = None
+            self._swing_t0, self._swing_T = phase.t_start, phase.duration
         else:
             self.liftoff = self.target = None
             self.z1 = support_height(pts, phase.end()[0])
@@ -97,6 +107,15 @@ class PhaseExecutor:
         ys = p0[1] + (p1[1] - p0[1]) * s
         ground = float(np.max(self.hm.height(xs, ys))) + self.r
         return max(ground, p0[2], p1[2]) + self.gait.step_height
+
+    def step_reflex(self, t: float, centre: NDArray) -> None:
+        """The swing foot hit something early: restart the swing from where it is, higher,
+        over the time left (at least a third of the swing)."""
+        self.reflexes += 1
+        self.liftoff = np.asarray(centre, float).copy()
+        self.apex = max(self.apex, self.liftoff[2] + self.gait.step_height) + self.reflex_lift
+        left = self.phase.t_end - t
+        self._swing_t0, self._swing_T = t, max(left, self.phase.duration / 3)
 
     def early_touchdown(self, t: float, centre: NDArray) -> None:
         """The swing foot touched the ground before the phase end: it becomes a stance foot."""
@@ -149,7 +168,14 @@ class PhaseExecutor:
             stance[leg] = fz
             normals[leg] = self.normals[leg]
         if swinging is not None:
-            p, v, _ = swing_reference(self.liftoff, self.target, self.apex, ph.duration, tau)
+            ts = t - self._swing_t0
+            p, v, _ = swing_reference(self.liftoff, self.target, self.apex, self._swing_T, ts)
+            late = ts - self._swing_T
+            if late > 0:  # late: keep reaching down, at a bounded depth
+                frac = min(late / max(self.reach_time, 1e-3), 1.0)
+                p = p - np.array([0.0, 0.0, self.reach_down * frac])
+                v = v - np.array([0.0, 0.0, self.reach_down / max(self.reach_time, 1e-3)
+                                  if frac < 1 else 0.0])
             pos[swinging], vel[swinging] = p, v
         return Reference(
             com_pos=np.array([xy[0], xy[1], z]),

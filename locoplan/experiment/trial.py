@@ -76,6 +76,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
 
     plans: list[PhasePlan] = []
     touchdowns: list[tuple[str, np.ndarray]] = []
+    foothold_err: list[float] = []  # [m] horizontal planned-vs-actual touch-down distance
+    late_reach = False
     planning_ms: list[float] = []
     log: dict[str, list] = {k: [] for k in ("time", "qpos", "qvel", "contacts", "com")}
     ctrl_ms: list[float] = []
@@ -102,12 +104,19 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         while reason is None:
             t = sim.time
             if t >= phase_end - 1e-9:
-                if ex.phase.swing_leg is not None:
-                    leg = ex.phase.swing_leg
+                sw = ex.phase.swing_leg
+                if sw is not None and ex.touched_at is None and not late_reach:
+                    late_reach = True  # not down yet: keep reaching for a bounded time
+                    phase_end = t + ex.reach_time
+                    continue
+                late_reach = False
+                if sw is not None:
                     if ex.touched_at is None:
-                        ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
-                    touchdowns.append((leg, ex.feet[leg] - [0, 0, robot.foot_radius]))
-                    landed = leg
+                        ex.touchdown(sw, d.site_xpos[robot.leg_index[sw].site])
+                    contact = ex.feet[sw] - [0, 0, robot.foot_radius]
+                    touchdowns.append((sw, contact))
+                    foothold_err.append(float(np.linalg.norm(contact[:2] - ex.phase.foothold[:2])))
+                    landed = sw
                 else:
                     landed = None
                 com, vcom = ctrl.com_state(d)
@@ -136,9 +145,14 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["com"].append(com)
             fc = monitor.foot_contacts(d)
             sw = ex.phase.swing_leg
-            late = sim.time - ex.phase.t_start > early_frac * ex.phase.duration
-            if sw is not None and ex.touched_at is None and late and fc[sw]:
-                ex.early_touchdown(sim.time, d.site_xpos[robot.leg_index[sw].site])
+            if sw is not None and ex.touched_at is None and fc[sw]:
+                centre = d.site_xpos[robot.leg_index[sw].site]
+                if sim.time - ex.phase.t_start > early_frac * ex.phase.duration:
+                    ex.early_touchdown(sim.time, centre)
+                    if late_reach:
+                        phase_end = sim.time  # landed while reaching down: next phase now
+                elif sim.time - ex._swing_t0 > 0.1 * ex._swing_T:
+                    ex.step_reflex(sim.time, centre)  # hit something mid-swing: lift, retry
             log["contacts"].append([fc[leg] for leg in robot.legs])
             reason = monitor.check(d, float(com[0]))
     except SimulationDiverged:
@@ -161,6 +175,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "torque_limit_hits": ctrl.stats.torque_clipped,
         "qp_failures": ctrl.stats.qp_failures,
         "replans": len(planning_ms),
+        "foothold_error_mean_m": float(np.mean(foothold_err)) if foothold_err else float("nan"),
+        "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
+        "step_reflexes": ex.reflexes,
         "seed": int(cfg.seed),
     }
     if out_dir is not None:
