@@ -1,0 +1,67 @@
+"""`locoplan plan` as a user runs it: a subprocess, its exit code, its files."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+
+def _plan(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "locoplan.cli", "plan", *args],
+        cwd=cwd, capture_output=True, text=True, timeout=600,
+    )
+
+
+def test_trial_writes_its_files(tmp_path):
+    out = tmp_path / "run"
+    r = _plan("terrain=flat", "planner=nominal", "seed=3", "sim.max_time=4", "--out", str(out),
+              cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert len(r.stdout.strip().splitlines()) == 1  # a one-line summary
+    for f in ("config.yaml", "trial.json", "trajectory.npz", "plan.json", "terrain.png",
+              "trial.png"):
+        assert (out / f).is_file(), f
+    res = json.loads((out / "trial.json").read_text())
+    for key in ("success", "reason", "distance_m", "sim_time_s", "mean_velocity_mps",
+                "wall_time_s", "real_time_factor", "planning_ms_p50", "planning_ms_p95", "seed"):
+        assert key in res
+    assert res["seed"] == 3 and res["reason"] == "timeout"  # 4 s is too short to reach 3 m
+    traj = np.load(out / "trajectory.npz")
+    n = len(traj["time"])
+    assert n > 100 and traj["joint_pos"].shape == (n, 12) and traj["foot_contacts"].shape == (n, 4)
+    # the trajectory's own numbers give the reported distance
+    assert traj["com"][-1, 0] - traj["com"][0, 0] == pytest.approx(res["distance_m"], abs=0.02)
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["footholds"] and {"leg", "x", "y", "z", "t"} <= set(plan["footholds"][0])
+    assert len(plan["planning_ms"]) == res["replans"]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["terrain=nowhere"], "terrain=nowhere"),
+    (["gait.velocity=fast"], "gait.velocity=fast"),
+    (["no_such_key=1"], "no_such_key"),
+    (["terrain=image", "terrain.path=missing.png"], "missing.png"),
+    (["terrain=flat", "terrain.resolution=0"], "resolution"),
+])
+def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, args, needle):
+    out = tmp_path / "run"
+    r = _plan(*args, "--out", str(out), cwd=tmp_path)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and needle in lines[0]
+    assert "Traceback" not in r.stderr
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []  # no results/ folder, no temporary left behind
+
+
+def test_same_seed_same_numbers(tmp_path):
+    a = _plan("terrain=flat", "planner=nominal", "sim.max_time=2", "--out", str(tmp_path / "a"),
+              cwd=tmp_path)
+    b = _plan("terrain=flat", "planner=nominal", "sim.max_time=2", "--out", str(tmp_path / "b"),
+              cwd=tmp_path)
+    assert a.returncode == b.returncode == 0
+    ta, tb = np.load(tmp_path / "a" / "trajectory.npz"), np.load(tmp_path / "b" / "trajectory.npz")
+    np.testing.assert_array_equal(ta["joint_pos"], tb["joint_pos"])
