@@ -1,6 +1,6 @@
 """Expand Hydra-style sweep overrides into a grid of trial points, and read sweep presets.
 
-``planner=coupled,decoupled terrain.width=0.10,0.20`` is a 2 x 2 grid; every point runs with seeds
+``planner=coupled,decoupled terrain.gap_width=0.10,0.20`` is a 2 x 2 grid; every point runs with seeds
 0..K-1. Parsing uses Hydra's own override parser, so quoting (``key='a,b'``), ``choice(...)`` and
 ``range(start, stop[, step])`` behave exactly as in ``hydra --multirun``.
 """
@@ -22,7 +22,7 @@ class GridPoint:
     """One point of the grid (without its seed).
 
     ``overrides``: the Hydra overrides that compose this point, in command-line order.
-    ``values``: swept key -> value at this point (e.g. ``{"planner": "coupled", "terrain.width":
+    ``values``: swept key -> value at this point (e.g. ``{"planner": "coupled", "terrain.gap_width":
     0.1}``); numbers keep their type.
     """
 
