@@ -50,7 +50,7 @@ def _print_summary(s: SweepSummary) -> None:
 def sweep(
     overrides: Annotated[list[str] | None, typer.Argument(
         help="Hydra overrides; comma-separated values form a grid, e.g. "
-             "planner=coupled,decoupled terrain.width=0.10,0.20")] = None,
+             "planner=coupled,decoupled terrain.gap_width=0.10,0.20")] = None,
     name: Annotated[str | None, typer.Option(
         help="Sweep name; output goes to results/sweeps/NAME (default: the preset's name)")] = None,
     seeds: Annotated[int | None, typer.Option(
