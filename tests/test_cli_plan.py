@@ -11,7 +11,7 @@ import pytest
 def _plan(*args, cwd):
     return subprocess.run(
         [sys.executable, "-m", "locoplan.cli", "plan", *args],
-        cwd=cwd, capture_output=True, text=True, timeout=600,
+        cwd=cwd, capture_output=True, text=True, timeout=600, check=False,
     )
 
 

@@ -6,7 +6,6 @@ All functions take the normalized time s = t / T in [0, 1] and return position [
 
 from __future__ import annotations
 
-import numpy as np
 from numpy.typing import NDArray
 
 

@@ -55,9 +55,9 @@ class OutcomeMonitor:
                 continue
             if other in self.body_geoms:
                 return "fell"
-            if other in self.feet and self.hm.hole_below is not None:
-                if c.pos[i][2] < self.hm.hole_below:
-                    return "stepped_in_gap"
+            hole = self.hm.hole_below
+            if other in self.feet and hole is not None and c.pos[i][2] < hole:
+                return "stepped_in_gap"
         if d.time >= self.max_time:
             return "timeout"
         return None

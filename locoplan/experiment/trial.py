@@ -65,7 +65,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     ctrl = WholeBodyController(robot, sim.m, cfg.controller)
     monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim)
     dt = float(cfg.sim.dt)
-    n_sub = max(1, int(round(1.0 / (float(cfg.controller.rate) * dt))))
+    n_sub = max(1, round(1.0 / (float(cfg.controller.rate) * dt)))
     d = sim.d
     feet0 = {leg: d.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
     ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0,
