@@ -8,16 +8,16 @@ import os
 # and sweeps run one trial per core anyway. Set before numpy is imported; a user's value wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import json  # noqa: E402
-import shutil  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import Annotated  # noqa: E402
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Annotated
 
-import typer  # noqa: E402
+import typer
 
-from locoplan.errors import LocoplanError  # noqa: E402
+from locoplan.errors import LocoplanError
 
 app = typer.Typer(
     add_completion=False,
@@ -48,6 +48,8 @@ def plan(
         help="Output folder (default results/plan/<timestamp>/)")] = None,
     no_sim: Annotated[bool, typer.Option(
         "--no-sim", help="Plan the whole course with a kinematic rollout; no simulation")] = False,
+    video: Annotated[bool, typer.Option(
+        "--video", help="Also render trial.mp4 (headless OpenGL: EGL or OSMesa)")] = False,
 ) -> None:
     """Plan and walk one trial; write config.yaml, trial.json, trajectory.npz and pictures."""
     from locoplan.config import compose_config, to_yaml
@@ -55,6 +57,8 @@ def plan(
     try:
         cfg = compose_config(overrides or [])
         if no_sim:
+            if video:
+                raise LocoplanError("--video", "needs a simulation (drop --no-sim)")
             from locoplan.planning.rollout import rollout
 
             out_dir = _out_dir(out)
@@ -75,6 +79,10 @@ def plan(
 
         res = _in_fresh_dir(out_dir, work, cfg, to_yaml)
         typer.echo(_summary(res, out_dir))
+        if video:  # after the trial's files are in out_dir: a failed render leaves them intact
+            from locoplan.sim.video import render_trial_video
+
+            typer.echo(f"video -> {render_trial_video(out_dir)}")
     except LocoplanError as exc:
         raise fail(exc) from None
 

@@ -140,7 +140,9 @@ def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
             else:
                 g = g.assign(_x=pd.to_numeric(g[key])).sort_values("_x")
                 x = g["_x"]
-            err = [g["success_rate"] - g["success_ci_low"], g["success_ci_high"] - g["success_rate"]]
+            # clip: at a rate of 0 or 1 rounding can put the Wilson bound a hair past the rate
+            err = [(g["success_rate"] - g["success_ci_low"]).clip(lower=0),
+                   (g["success_ci_high"] - g["success_rate"]).clip(lower=0)]
             kind = ax_s.bar if key is None else ax_s.errorbar
             opts = {"marker": "o", "capsize": 3} if key is not None else {}
             kind(x, g["success_rate"], yerr=err, label=label, **opts)

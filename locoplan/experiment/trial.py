@@ -160,13 +160,13 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     wall = time.perf_counter() - wall0
     com, _ = ctrl.com_state(d)
     distance = float(com[0] - start_x)
-    walk_time = max(sim.time - settle, 1e-9)
+    walk_time = sim.time - settle
     result = {
         "success": reason == "reached_goal",
         "reason": reason,
         "distance_m": distance,
         "sim_time_s": float(sim.time),
-        "mean_velocity_mps": distance / walk_time,
+        "mean_velocity_mps": distance / walk_time if walk_time > 0 else 0.0,
         "wall_time_s": wall,
         "real_time_factor": float(sim.time) / wall,
         "planning_ms_p50": _percentile(planning_ms, 50),
