@@ -2,9 +2,9 @@
 # command line, Hydra-style:  locoplan plan terrain=flat seed=3 gait.velocity=0.2
 defaults:
   - robot: hyq
-  - terrain: flat
+  - terrain: stepping_stones
   - gait: crawl
-  - planner: nominal
+  - planner: coupled
   - controller: wbc
   - _self_
 

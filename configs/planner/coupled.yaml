@@ -31,7 +31,8 @@ weights:                 # ICRA 2017's weights are not published: our choice unl
   step_length: 50.0      # seed eq. 4, [1/m^2]
   velocity: 300.0        # T-RO velocity tracking (T-RO's weight 300)
   energy: 1.0            # seed eq. 5, CoM acceleration energy
-  terrain: 50.0          # seed eq. 5, cost map at the footholds (T-RO: 30, with its other scales)
+  terrain: 400.0         # seed eq. 5, cost map at the footholds (our choice: 50 put hind feet
+                         # on a 25 cm gap's far edge in 5 of 10 seeds, 150 in 3, 400 in none)
   stability: 10000.0     # soft constraint, per metre of violation (authors' 10 000)
   pendulum: 10000.0      # soft constraint, per metre of violation (authors' 10 000)
   capture: 1000.0        # ours: terminal DCM inside the final support polygon
