@@ -1,0 +1,28 @@
+"""Closed loop on rough terrain with the default (coupled) planner: MuJoCo decides."""
+
+import numpy as np
+import pytest
+
+from locoplan.config import compose_config
+from locoplan.experiment.trial import run_trial
+
+
+@pytest.mark.parametrize("overrides", [
+    [],                                   # the default scenario: coupled on stepping stones
+    ["terrain=gap"],                      # a 25 cm gap
+    ["terrain=stairs", "terrain.direction=up_down"],
+])
+def test_coupled_planner_crosses(overrides):
+    cfg = compose_config([*overrides, "seed=1"])
+    res = run_trial(cfg)
+    assert res["reason"] == "reached_goal", {k: v for k, v in res.items() if k[0] != "_"}
+    assert res["mean_velocity_mps"] >= 0.10
+    # the feet land where they were planned (an independent check of the executor)
+    assert res["foothold_error_max_m"] < 0.05
+    # and no foothold of the executed plan lies in a hole
+    hm_cfg = compose_config([*overrides, "seed=1"])
+    from locoplan.experiment.trial import Scenario
+
+    hm = Scenario(hm_cfg).heightmap
+    fh = np.array([p.current.foothold for p in res["_plans"] if p.current.foothold is not None])
+    assert not hm.is_hole(fh[:, 0], fh[:, 1]).any()
