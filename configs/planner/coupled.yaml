@@ -33,6 +33,7 @@ weights:                 # ICRA 2017's weights are not published: our choice unl
   energy: 1.0            # seed eq. 5, CoM acceleration energy
   terrain: 400.0         # seed eq. 5, cost map at the footholds (our choice: 50 put hind feet
                          # on a 25 cm gap's far edge in 5 of 10 seeds, 150 in 3, 400 in none)
+  holes: 10000.0         # ours: per planned foothold in a hole (a trial-ending failure)
   stability: 10000.0     # soft constraint, per metre of violation (authors' 10 000)
   pendulum: 10000.0      # soft constraint, per metre of violation (authors' 10 000)
   capture: 1000.0        # ours: terminal DCM inside the final support polygon

@@ -32,6 +32,7 @@ weights:                 # ICRA 2017's weights are not published: our choice unl
   velocity: 300.0        # T-RO velocity tracking (T-RO's weight 300)
   energy: 1.0            # seed eq. 5, CoM acceleration energy
   terrain: 50.0          # seed eq. 5, cost map at the footholds (T-RO: 30, with its other scales)
+  holes: 10000.0         # ours: per planned foothold in a hole (a trial-ending failure)
   stability: 10000.0     # soft constraint, per metre of violation (authors' 10 000)
   pendulum: 10000.0      # soft constraint, per metre of violation (authors' 10 000)
   capture: 1000.0        # ours: terminal DCM inside the final support polygon

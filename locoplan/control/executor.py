@@ -57,6 +57,7 @@ class PhaseExecutor:
         self.reach_time = float(ccfg.late_reach_time)
         self.reflex_lift = float(ccfg.reflex_lift)
         self.reflexes = 0
+        self.airborne = False
         self._swing_t0 = 0.0
         self._swing_T = 1.0
         # Attitude: follow this fraction of the support plane's roll and pitch, with the
@@ -88,6 +89,7 @@ class PhaseExecutor:
             self.z1 = support_height(end_pts, com_end)
             self.apex = self.swing_apex(self.liftoff, self.target)
             self.touched_at = None
+            self.airborne = False  # the swing foot has left the ground
             self._swing_t0, self._swing_T = phase.t_start, phase.duration
         else:
             self.liftoff = self.target = None
@@ -112,6 +114,7 @@ class PhaseExecutor:
         """The swing foot hit something early: restart the swing from where it is, higher,
         over the time left (at least a third of the swing)."""
         self.reflexes += 1
+        self.airborne = False
         self.liftoff = np.asarray(centre, float).copy()
         self.apex = max(self.apex, self.liftoff[2] + self.gait.step_height) + self.reflex_lift
         left = self.phase.t_end - t

@@ -34,18 +34,25 @@ class OutcomeMonitor:
             if name == "trunk" or name.endswith("_thigh"):
                 body_geoms.append(g)
         self.body_geoms = set(body_geoms)
+        self.m = m
+        self.detail = ""  # what ended the trial, in words (trial.json's "detail")
 
     def check(self, d: mujoco.MjData, com_x: float) -> str | None:
         """A reason from REASONS if the trial is over, else None."""
         tb = self.robot.trunk_body
         if com_x >= self.hm.goal_x:
+            self.detail = f"CoM passed the goal x={self.hm.goal_x:.2f} m"
             return "reached_goal"
         base = d.xpos[tb]
         ground = float(self.hm.height(np.array(base[0]), np.array(base[1])))
         R = d.xmat[tb].reshape(3, 3)
         roll = np.arctan2(R[2, 1], R[2, 2])
         pitch = -np.arcsin(np.clip(R[2, 0], -1, 1))
-        if base[2] - ground < self.fall_height or max(abs(roll), abs(pitch)) > self.fall_angle:
+        if base[2] - ground < self.fall_height:
+            self.detail = f"trunk {base[2] - ground:.3f} m above the ground at x={base[0]:.2f} m"
+            return "fell"
+        if max(abs(roll), abs(pitch)) > self.fall_angle:
+            self.detail = f"roll {roll:.2f} rad, pitch {pitch:.2f} rad at x={base[0]:.2f} m"
             return "fell"
         c = d.contact
         for i in range(d.ncon):
@@ -54,11 +61,16 @@ class OutcomeMonitor:
             if other < 0:
                 continue
             if other in self.body_geoms:
+                name = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, other)
+                self.detail = f"{name} touched the ground at x={c.pos[i][0]:.2f} m"
                 return "fell"
             hole = self.hm.hole_below
             if other in self.feet and hole is not None and c.pos[i][2] < hole:
+                x, y, z = c.pos[i]
+                self.detail = f"{self.feet[other]} foot in a gap at ({x:.2f}, {y:.2f}, {z:.2f}) m"
                 return "stepped_in_gap"
         if d.time >= self.max_time:
+            self.detail = f"{self.max_time:.0f} s without reaching the goal"
             return "timeout"
         return None
 

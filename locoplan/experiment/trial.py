@@ -104,6 +104,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         while reason is None:
             t = sim.time
             if t >= phase_end - 1e-9:
+                if ex.phase.index < 0:  # standing is over: take the settled feet as stance
+                    for leg in robot.legs:
+                        ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
                 sw = ex.phase.swing_leg
                 if sw is not None and ex.touched_at is None and not late_reach:
                     late_reach = True  # not down yet: keep reaching for a bounded time
@@ -145,18 +148,21 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["com"].append(com)
             fc = monitor.foot_contacts(d)
             sw = ex.phase.swing_leg
-            if sw is not None and ex.touched_at is None and fc[sw]:
-                centre = d.site_xpos[robot.leg_index[sw].site]
-                if sim.time - ex.phase.t_start > early_frac * ex.phase.duration:
-                    ex.early_touchdown(sim.time, centre)
+            if sw is not None and ex.touched_at is None:
+                if not fc[sw]:
+                    ex.airborne = True
+                elif sim.time - ex.phase.t_start > early_frac * ex.phase.duration:
+                    ex.early_touchdown(sim.time, d.site_xpos[robot.leg_index[sw].site])
                     if late_reach:
                         phase_end = sim.time  # landed while reaching down: next phase now
-                elif sim.time - ex._swing_t0 > 0.1 * ex._swing_T:
-                    ex.step_reflex(sim.time, centre)  # hit something mid-swing: lift, retry
+                elif ex.airborne:
+                    # it had left the ground and hit something mid-swing: lift higher, retry
+                    ex.step_reflex(sim.time, d.site_xpos[robot.leg_index[sw].site])
             log["contacts"].append([fc[leg] for leg in robot.legs])
             reason = monitor.check(d, float(com[0]))
-    except SimulationDiverged:
+    except SimulationDiverged as exc:
         reason = "diverged"
+        monitor.detail = exc.what
     wall = time.perf_counter() - wall0
     com, _ = ctrl.com_state(d)
     distance = float(com[0] - start_x)
@@ -164,6 +170,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     result = {
         "success": reason == "reached_goal",
         "reason": reason,
+        "detail": monitor.detail,
         "distance_m": distance,
         "sim_time_s": float(sim.time),
         "mean_velocity_mps": distance / walk_time if walk_time > 0 else 0.0,

@@ -66,6 +66,15 @@ def terrain_each(cost: NDArray, hole: NDArray, threshold: float = 0.8, gain: flo
     return T + gain * over**2
 
 
+def holes(hole: NDArray) -> NDArray:
+    """Soft constraint (ours): the number of planned footholds (P, S) in a hole or off the map.
+
+    The cost map alone ranks a hole (T = 1) barely worse than the rim of an edge (T near 1); a
+    foothold in a hole ends the trial, so it gets its own, constraint-sized weight.
+    """
+    return hole.sum(axis=1).astype(float)
+
+
 def stability(cop_margin: NDArray, margin: float) -> NDArray:
     """Seed eq. 6, soft: summed violation [m] of 'the CoP is r inside the support polygon'.
 
@@ -102,6 +111,10 @@ def box(excess: NDArray) -> NDArray:
     return excess
 
 
+HOLE_SEARCH_PENALTY = 1e3
+"""Added to a hole's score in the foothold grid search: any solid cell beats every hole."""
+
+
 def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float], step: float,
                  threshold: float = 0.8, gain: float = 1.0, pull: float = 0.1) -> NDArray:
     """Grid search of the foothold region: the offsets (S, 2) [m] that minimize the terrain term
@@ -118,6 +131,8 @@ def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float]
     X = nominal[:, 0:1] + ox[None, :]
     Y = nominal[:, 1:2] + oy[None, :]
     hole = heightmap.is_hole(X, Y) | ~heightmap.contains(X, Y)
-    score = terrain_each(costmap.cost(X, Y), hole, threshold, gain) + pull * ((ox / hx) ** 2 + (oy / hy) ** 2)[None, :]
+    score = (terrain_each(costmap.cost(X, Y), hole, threshold, gain)
+             + HOLE_SEARCH_PENALTY * hole
+             + pull * ((ox / hx) ** 2 + (oy / hy) ** 2)[None, :])
     best = np.argmin(score, axis=1)
     return np.stack([ox[best], oy[best]], axis=1)

@@ -96,6 +96,7 @@ class CoupledPlanner:
             "energy": costs.com_energy(traj.energy),
             "terrain": costs.terrain(self.cm.cost(fh[..., 0], fh[..., 1]), hole,
                                      self.terrain_threshold, self.terrain_gain),
+            "holes": costs.holes(hole),
             "stability": costs.stability(traj.cop_margin, self.margin),
             "pendulum": costs.pendulum(traj.pend_length, *self.pendulum),
             "capture": costs.capture(traj.dcm_margin, self.margin),
@@ -228,10 +229,29 @@ class CoupledPlanner:
             u0[layout.df_idx[sw]] = df[sw]
         if self.dcm_variables:
             u0[layout.dp_idx] = 0.0
-            return Problem(layout, state, u0, xi_ref, fixed_footholds)
+            pb = Problem(layout, state, u0, xi_ref, fixed_footholds)
+            return self.refine_footholds(pb) if df is not None else pb
         u0[layout.dp_idx] = np.clip(u0[layout.dp_idx], layout.lo[layout.dp_idx],
                                     layout.hi[layout.dp_idx])
         return Problem(layout, state, u0, None, fixed_footholds)
+
+    def refine_footholds(self, pb: Problem) -> Problem:
+        """Search the foothold regions again around the footholds the initial guess really
+        produces. The first search centred them on a straight nominal CoM path; the rolled-out
+        CoM (sway, timing) ends elsewhere, and since a foothold is the CoM at the phase end plus
+        an offset, a cell chosen a few centimetres from an edge could land beyond it."""
+        layout = pb.layout
+        sw = np.flatnonzero(layout.df_idx[:, 0] >= 0)
+        if len(sw) == 0:
+            return pb
+        fh = self.simulate(pb.u0[None, :], pb).footholds[0, :, :2]  # (S, 2) world
+        R = rot2(pb.state.yaw)
+        df_world = pb.u0[layout.df_idx[sw]] @ R.T
+        off = costs.best_offsets(self.cm, self.hm, fh - df_world, self.boxes.foothold,
+                                 self.search_step, self.terrain_threshold, self.terrain_gain)
+        u0 = pb.u0.copy()
+        u0[layout.df_idx[sw]] = off @ R
+        return replace(pb, u0=u0)
 
     def warm_guess(self, pb: Problem) -> Problem:
         """The previous solution shifted by one phase (its first phase was executed)."""

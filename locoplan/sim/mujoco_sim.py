@@ -58,13 +58,17 @@ class Simulation:
         dx, dy = rng.normal(0.0, pos_noise, 2)
         roll, pitch, yaw = rng.normal(0.0, rot_noise, 3)
         x, y = x0 + dx, y0 + dy
-        feet = np.array([f[:2] for f in self.robot.nominal_feet.values()]) + [x, y]
-        ground = float(np.max(self.hm.height(feet[:, 0], feet[:, 1])))
-        z = ground + self.robot.base_height + 0.005
         quat = np.zeros(4)
         mujoco.mju_euler2Quat(quat, np.array([roll, pitch, yaw]), "xyz")
         mujoco.mj_resetData(self.m, self.d)
-        self.d.qpos[:] = self.robot.nominal_qpos(self.m, np.array([x, y, z]), quat)
+        self.d.qpos[:] = self.robot.nominal_qpos(self.m, np.array([x, y, 0.0]), quat)
+        mujoco.mj_kinematics(self.m, self.d)
+        # Lower the robot so that its lowest foot (given the perturbed attitude) rests on the
+        # ground: a tilted trunk must not start with a foot inside the terrain.
+        sites = [self.robot.leg_index[leg].site for leg in self.robot.legs]
+        feet = self.d.site_xpos[sites]
+        gap = feet[:, 2] - self.robot.foot_radius - self.hm.height(feet[:, 0], feet[:, 1])
+        self.d.qpos[2] = -float(gap.min()) + 0.001
         mujoco.mj_forward(self.m, self.d)
         self._warn[:] = self.d.warning.number[WATCHED]
 
