@@ -88,6 +88,9 @@ class WholeBodyController:
         self.last_forces: dict[str, NDArray] = {}
         self._ik_damp = 1e-6 * np.eye(3)
         self._cone_key: tuple = ()
+        self._sites = np.array([self.idx[leg].site for leg in self.legs])
+        self._qvel = np.array([self.idx[leg].qvel for leg in self.legs])  # (4, 3)
+        self._ctrl = np.array([self.idx[leg].ctrl for leg in self.legs])  # (4, 3)
         self._cone_G: NDArray | None = None
 
     # -- state read-out ------------------------------------------------------------------------
@@ -120,22 +123,32 @@ class WholeBodyController:
         )
         return np.concatenate([force, moment]), R
 
-    def compute(self, d: mujoco.MjData, ref: Reference) -> NDArray:
-        """Joint torques (nu,) [N m] for the current state; d must be forward-computed."""
-        m = self.m
-        com, vcom = self.com_state(d)
+    def compute(self, d: mujoco.MjData, ref: Reference,
+                com_state: tuple[NDArray, NDArray] | None = None) -> NDArray:
+        """Joint torques (nu,) [N m] for the current state; d must be forward-computed.
+
+        com_state: the CoM position and velocity of this state if the caller has them.
+        """
+        com, vcom = com_state if com_state is not None else self.com_state(d)
         b, R = self.desired_wrench(d, ref, com, vcom)
-        stance = [leg for leg in self.legs if leg in ref.stance]
-        feet_now = {leg: d.site_xpos[self.idx[leg].site].copy() for leg in self.legs}
-        jv = {leg: self.foot_jac(d, leg) for leg in self.legs}
-        forces = {}
+        legs = self.legs
+        feet_now = d.site_xpos[self._sites]  # (4, 3)
+        J = np.empty((len(legs), 3, 3))
+        vfoot = np.empty((len(legs), 3))
+        for i, site in enumerate(self._sites):
+            mujoco.mj_jacSite(self.m, d, self._jacp, None, site)
+            J[i] = self._jacp[:, self._qvel[i]]
+            vfoot[i] = self._jacp @ d.qvel
+        stance = [i for i, leg in enumerate(legs) if leg in ref.stance]
+        F = np.zeros((len(legs), 3))  # force each foot must exert on the ground's reaction
         if stance:
-            A = wrench_matrix(np.array([feet_now[leg] for leg in stance]), com)
-            fz_max = np.array([ref.stance[leg] for leg in stance])
+            names = [legs[i] for i in stance]
+            A = wrench_matrix(feet_now[stance], com)
+            fz_max = np.array([ref.stance[leg] for leg in names])
             fz_min = np.minimum(self.fz_min, 0.5 * fz_max)
-            key = tuple((leg, id(ref.normals[leg])) for leg in stance)
+            key = tuple((leg, id(ref.normals[leg])) for leg in names)
             if key != self._cone_key:  # the cone rows change only when the contacts do
-                normals = np.array([ref.normals[leg] for leg in stance])
+                normals = np.array([ref.normals[leg] for leg in names])
                 self._cone_key, self._cone_G = key, cone_rows(normals, self.mu)
             prob = build_force_qp(
                 A, b, None, self.mu, fz_min, fz_max, self.wrench_weight, self.reg,
@@ -146,37 +159,31 @@ class WholeBodyController:
             except QPSolveError:
                 self.stats.qp_failures += 1
                 f = np.tile([0.0, 0.0, self.mass * GRAVITY / len(stance)], (len(stance), 1))
-            forces = dict(zip(stance, f))
-        self.last_forces = forces
-
-        tau = np.zeros(m.nu)
-        base_d = ref.com_pos - ref.rot @ self.robot.com_offset
-        Rd_T, R_T = ref.rot.T, R.T
-        base = d.xpos[self.robot.trunk_body]
-        legs = self.legs
+            F[stance] = f
+            self.last_forces = dict(zip(names, f))
+        else:
+            self.last_forces = {}
+        pos_d = np.array([ref.feet_pos[leg] for leg in legs])
+        vel_d = np.array([ref.feet_vel[leg] for leg in legs])
+        # Swing legs: a Cartesian PD force on the foot (the negative of a "ground force").
+        swing = np.ones(len(legs), dtype=bool)
+        swing[stance] = False
+        F[swing] = -(self.kp_swing * (pos_d[swing] - feet_now[swing])
+                     + self.kd_swing * (vel_d[swing] - vfoot[swing]))
+        # tau_ff = h - J^T f (seed eq. 7), per leg
+        t_ff = d.qfrc_bias[self._qvel] - np.einsum("lij,li->lj", J, F)
         # Differential IK for all legs at once: desired foot in the desired trunk frame vs now.
-        Jb = np.stack([R_T @ jv[leg][0] for leg in legs]) + self._ik_damp
-        err = np.stack(
-            [Rd_T @ (ref.feet_pos[leg] - base_d) - R_T @ (feet_now[leg] - base) for leg in legs]
-        )
-        vrel = np.stack([Rd_T @ (ref.feet_vel[leg] - ref.com_vel) for leg in legs])
+        base_d = ref.com_pos - ref.rot @ self.robot.com_offset
+        base = d.xpos[self.robot.trunk_body]
+        Jb = np.einsum("ji,ljk->lik", R, J) + self._ik_damp  # R^T J per leg
+        err = (pos_d - base_d) @ ref.rot - (feet_now - base) @ R
+        vrel = (vel_d - ref.com_vel) @ ref.rot
         sol = np.linalg.solve(Jb, np.stack([err, vrel], axis=2))  # (4, 3, 2)
-        dq = np.clip(sol[:, :, 0], -0.3, 0.3)
-        qd_dot = sol[:, :, 1]
-        for i, leg in enumerate(legs):
-            ix = self.idx[leg]
-            J, vfoot = jv[leg]
-            h = d.qfrc_bias[ix.qvel]
-            if leg in forces:
-                t_ff = h - J.T @ forces[leg]
-            else:
-                t_ff = h + J.T @ (
-                    self.kp_swing * (ref.feet_pos[leg] - feet_now[leg])
-                    + self.kd_swing * (ref.feet_vel[leg] - vfoot)
-                )
-            t_pd = self.kp_joint * dq[i] + self.kd_joint * (qd_dot[i] - d.qvel[ix.qvel])
-            tau[ix.ctrl] = t_ff + t_pd
+        dq = np.minimum(np.maximum(sol[:, :, 0], -0.3), 0.3)
+        t_pd = self.kp_joint * dq + self.kd_joint * (sol[:, :, 1] - d.qvel[self._qvel])
+        tau = np.zeros(self.m.nu)
+        tau[self._ctrl] = t_ff + t_pd
         clipped = np.abs(tau) > self.tau_max
         self.stats.torque_clipped += int(clipped.sum())
         self.stats.ticks += 1
-        return np.clip(tau, -self.tau_max, self.tau_max)
+        return np.minimum(np.maximum(tau, -self.tau_max), self.tau_max)

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
-import numpy as np
 
 REASONS = ("reached_goal", "fell", "stepped_in_gap", "timeout", "diverged")
 
@@ -37,6 +38,18 @@ class OutcomeMonitor:
         self.m = m
         self.detail = ""  # what ended the trial, in words (trial.json's "detail")
 
+    def _height(self, x: float, y: float) -> float:
+        """HeightMap.height for one point, in plain floats (this runs every control tick)."""
+        hm = self.hm
+        ny, nx = hm.z.shape
+        fx = min(max((x - hm.origin[0]) / hm.resolution, 0.0), nx - 1.0)
+        fy = min(max((y - hm.origin[1]) / hm.resolution, 0.0), ny - 1.0)
+        ix, iy = min(int(fx), nx - 2), min(int(fy), ny - 2)
+        ax, ay = fx - ix, fy - iy
+        z = hm.z
+        return float((1 - ay) * ((1 - ax) * z[iy, ix] + ax * z[iy, ix + 1])
+                     + ay * ((1 - ax) * z[iy + 1, ix] + ax * z[iy + 1, ix + 1]))
+
     def check(self, d: mujoco.MjData, com_x: float) -> str | None:
         """A reason from REASONS if the trial is over, else None."""
         tb = self.robot.trunk_body
@@ -44,10 +57,10 @@ class OutcomeMonitor:
             self.detail = f"CoM passed the goal x={self.hm.goal_x:.2f} m"
             return "reached_goal"
         base = d.xpos[tb]
-        ground = float(self.hm.height(np.array(base[0]), np.array(base[1])))
-        R = d.xmat[tb].reshape(3, 3)
-        roll = np.arctan2(R[2, 1], R[2, 2])
-        pitch = -np.arcsin(np.clip(R[2, 0], -1, 1))
+        ground = self._height(float(base[0]), float(base[1]))
+        R = d.xmat[tb]  # row-major 3 x 3
+        roll = math.atan2(R[7], R[8])
+        pitch = -math.asin(min(max(R[6], -1.0), 1.0))
         if base[2] - ground < self.fall_height:
             self.detail = f"trunk {base[2] - ground:.3f} m above the ground at x={base[0]:.2f} m"
             return "fell"

@@ -100,6 +100,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     phase_end = settle
     cop = ex.shift_to.copy()
     k_next = 0
+    com_now = ctrl.com_state(d)
     try:
         while reason is None:
             t = sim.time
@@ -138,10 +139,11 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             t0 = time.perf_counter()
             nxt = gait.swing_leg(k_next)
             ref = ex.reference(t, nxt)
-            tau = ctrl.compute(d, ref)
+            tau = ctrl.compute(d, ref, com_now)
             ctrl_ms.append((time.perf_counter() - t0) * 1e3)
             sim.step(tau, n_sub)
-            com, _ = ctrl.com_state(d)
+            com_now = ctrl.com_state(d)
+            com = com_now[0]
             log["time"].append(sim.time)
             log["qpos"].append(d.qpos.copy())
             log["qvel"].append(d.qvel.copy())

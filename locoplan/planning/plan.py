@@ -60,7 +60,7 @@ class Phase:
 
     def com_state(self, t: float) -> tuple[NDArray, NDArray, NDArray]:
         """CoM position [m], velocity [m/s], acceleration [m/s^2] at absolute time t."""
-        tau = float(np.clip(t - self.t_start, 0.0, self.duration))
+        tau = min(max(t - self.t_start, 0.0), self.duration)
         x, v, a = cart_table.state(
             tau, self.com0, self.vel0, self.cop0, self.cop_shift, self.duration, self.omega
         )
@@ -68,7 +68,7 @@ class Phase:
 
     def cop(self, t: float) -> NDArray:
         """CoP [m] at absolute time t."""
-        s = 0.0 if self.duration <= 0 else np.clip((t - self.t_start) / self.duration, 0, 1)
+        s = 0.0 if self.duration <= 0 else min(max((t - self.t_start) / self.duration, 0.0), 1.0)
         return self.cop0 + s * self.cop_shift
 
     def end(self) -> tuple[NDArray, NDArray, NDArray]:
