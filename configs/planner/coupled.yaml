@@ -43,7 +43,7 @@ cma:                     # paper: population 450-1850, sigma0 0.5-0.85, no cap: 
                          # more to evaluate, and fewer of them save cma overhead; locoplan bench)
   sigma0: 1.0            # [scaled units; each box spans 10] (our choice)
   sigma_groups:          # multipliers of sigma0 per variable group (cma's CMA_stds; our choice)
-    duration: 0.2
+    duration: 0.6        # 0.2 could not slow a step before a gap: 10/12 gap seeds, 0.6: 12/12
     cop: 0.05
     foothold: 0.5
   max_iter: 8            # generation cap (our choice: see locoplan bench, cost vs evaluations)
