@@ -1,5 +1,5 @@
 name: paper
-started: '2026-12-14T01:33:13+00:00'
+started: '2026-12-14T02:08:38+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=stepping_stones
@@ -19,7 +19,7 @@ jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: 8ca242cc3d83de24b56be62d0fb2a7367ac50116
+  commit: 899f74f90a98e8b706a168fb3934227557814142
   dirty: false
 versions:
   python: 3.11.7
@@ -135,6 +135,7 @@ base_config:
       velocity: 300.0
       energy: 1.0
       terrain: 400.0
+      holes: 10000.0
       stability: 10000.0
       pendulum: 10000.0
       capture: 1000.0
@@ -143,7 +144,7 @@ base_config:
       popsize: 32
       sigma0: 1.0
       sigma_groups:
-        duration: 0.2
+        duration: 0.6
         cop: 0.05
         foothold: 0.5
       max_iter: 8
