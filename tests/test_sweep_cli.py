@@ -83,5 +83,5 @@ def test_presets_describe_the_two_sweeps_of_the_issue():
     paper, gaps = load_preset("paper"), load_preset("gaps")
     assert set(paper.overrides) == {"planner=coupled,decoupled", "terrain=stepping_stones"}
     assert paper.seeds == 50
-    assert "terrain.width=0.10,0.15,0.20,0.25,0.30" in gaps.overrides
+    assert "terrain.gap_width=0.10,0.15,0.20,0.25,0.30" in gaps.overrides
     assert "terrain=gap" in gaps.overrides

@@ -44,11 +44,9 @@ def _first_support_point(robot, gait, feet: dict, cfg) -> np.ndarray:
     """Where to put the CoM, while standing, before the first swing: the safe point of the
     intersection of the first two swing supports, shrunk by the stability margin [m]."""
     from locoplan.planning import support
-    from locoplan.planning.nominal import safe_polygon
-
-    a = {k: v for k, v in feet.items() if k != gait.swing_leg(0)}
-    b = {k: v for k, v in feet.items() if k != gait.swing_leg(1)}
-    poly = safe_polygon(a, b if gait.swing_leg(1) else a, float(cfg.planner.stability_margin))
+    a = np.array([v[:2] for k, v in feet.items() if k != gait.swing_leg(0)])
+    b = np.array([v[:2] for k, v in feet.items() if k != gait.swing_leg(1)])
+    poly = support.safe_polygon(a, b, float(cfg.planner.stability_margin))
     return support.centroid(poly)
 
 

@@ -23,20 +23,6 @@ from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Boxes, Layout, make_layout
 
 
-def safe_polygon(a: NDArray, b: NDArray, margin: float) -> NDArray:
-    """Intersection (k, 2) of two support polygons (vertices (m, 2), any order), shrunk by up to
-    margin [m] (by less when the full margin would leave nothing)."""
-    pa, pb = support.ccw(a), support.ccw(b)
-    inter = support.clip(pa, pb)
-    if len(inter) < 3:
-        inter = pa
-    for m in (margin, margin / 2, margin / 4, 0.0):
-        poly = support.shrink(inter, m)
-        if len(poly) >= 3:
-            return poly
-    return inter
-
-
 @dataclass(frozen=True)
 class Problem:
     """One replan: the variables, the state, the fixed values of u (n,) and the reference the
@@ -176,7 +162,7 @@ class CoupledPlanner:
             a = np.array([f for lg, f in seq[j].items() if lg != leg])[:, :2]
             nxt = self.gait.swing_leg(layout.phase_index[j] + 1)
             b = np.array([f for lg, f in seq[j + 1].items() if lg != nxt])[:, :2]
-            way.append(support.centroid(safe_polygon(a, b, self.margin)))
+            way.append(support.centroid(support.safe_polygon(a, b, self.margin)))
         p_state = np.asarray(state.cop, float)
         free0 = layout.cop0_idx is not None
         if free0:

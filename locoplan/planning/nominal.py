@@ -26,18 +26,8 @@ def rot2(yaw: float) -> NDArray:
     return np.array([[c, -s], [s, c]])
 
 
-def safe_polygon(stance: dict[str, NDArray], nxt: dict[str, NDArray], margin: float) -> NDArray:
-    """Intersection of two support polygons, shrunk by up to margin [m] (less if it vanishes)."""
-    a = support.ccw(np.array(list(stance.values())))
-    b = support.ccw(np.array(list(nxt.values())))
-    inter = support.clip(a, b)
-    if len(inter) < 3:
-        inter = a
-    for m in (margin, margin / 2, margin / 4, 0.0):
-        poly = support.shrink(inter, m)
-        if len(poly) >= 3:
-            return poly
-    return inter
+def _xy(feet: dict[str, NDArray]) -> NDArray:
+    return np.array([f[:2] for f in feet.values()])
 
 
 class NominalPlanner:
@@ -114,7 +104,7 @@ class NominalPlanner:
             durations.append(T)
             stances.append(stance)
             footholds.append(foothold)
-            polys.append(safe_polygon(stance, nxt, self.margin))
+            polys.append(support.safe_polygon(_xy(stance), _xy(nxt), self.margin))
             feet = after
         # Pass 2 (backward): DCM targets at the phase ends for CoPs resting at the safe points.
         N = self.horizon

@@ -131,3 +131,18 @@ def shrink_or_self(poly_or_points: NDArray, margin: float) -> NDArray:
         if len(out) >= 3:
             return out
     return poly
+
+
+def safe_polygon(a: NDArray, b: NDArray, margin: float) -> NDArray:
+    """Intersection (k, 2) of two support polygons (vertices (m, 2), any order), shrunk by up to
+    margin [m] (by less when the full margin would leave nothing): where the CoP may end a phase
+    so that it is also inside the next phase's support."""
+    pa, pb = ccw(a), ccw(b)
+    inter = clip(pa, pb)
+    if len(inter) < 3:
+        inter = pa
+    for m in (margin, margin / 2, margin / 4, 0.0):
+        poly = shrink(inter, m)
+        if len(poly) >= 3:
+            return poly
+    return inter
