@@ -39,7 +39,8 @@ def test_torque_limits_and_foot_radius(robot):
     assert m.nu == 12
     np.testing.assert_allclose(m.actuator_ctrlrange, np.tile([-150.0, 150.0], (12, 1)))
     for leg in robot.legs:
-        assert m.geom_size[robot.leg_index[leg].geom][0] == pytest.approx(0.02175)
+        gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, robot.leg_index[leg].foot)
+        assert m.geom_size[gid][0] == pytest.approx(0.02175)
 
 
 def test_mass_matrix_and_gravity_agree_with_pinocchio(robot):

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
+
+from locoplan.experiment.store import atomic_write_text, to_json
 
 
 def plan_record(plans) -> dict:
@@ -29,10 +30,8 @@ def plan_record(plans) -> dict:
 
 
 def write_json(path: Path, data: dict) -> None:
-    """Write JSON atomically (temporary file, then rename)."""
-    tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=float))
-    tmp.replace(path)
+    """Write strict JSON (NaN and inf as null) atomically: temporary file, then rename."""
+    atomic_write_text(Path(path), to_json(data))
 
 
 def trial_json(res: dict) -> dict:

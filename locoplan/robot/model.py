@@ -27,7 +27,6 @@ class LegIndex:
     qvel: NDArray  # (3,) int
     ctrl: NDArray  # (3,) int
     site: int      # foot site id (the scene adds no sites: valid in the scene too)
-    geom: int      # foot geom id in the robot-only model (a scene shifts it: use `foot`)
     foot: str      # name of the foot site and geom
 
 
@@ -54,7 +53,6 @@ class RobotModel:
     mass: float
     inertia: NDArray
     torque_limit: float
-    joint_range: NDArray  # (12, 2) [rad], leg-major in self.legs order
 
     @property
     def com_height(self) -> float:
@@ -120,7 +118,6 @@ def load_robot(cfg) -> RobotModel:
             np.array([m.jnt_dofadr[j] for j in jids]),
             np.array(acts),
             sid,
-            gid,
             site_name,
         )
     trunk = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, str(cfg.trunk_body))
@@ -143,9 +140,6 @@ def load_robot(cfg) -> RobotModel:
     q = _mj_to_pin_q(m, pm, d.qpos)
     pin.ccrba(pm, pd, q, np.zeros(pm.nv))
     inertia = np.array(pd.Ig.inertia)
-    rng = np.concatenate([m.jnt_range[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT,
-                                                         f"{leg}_{j}_joint")]]
-                          for leg in legs for j in ("haa", "hfe", "kfe")])
     model = RobotModel(
         name=str(cfg.name),
         xml_path=path,
@@ -160,7 +154,6 @@ def load_robot(cfg) -> RobotModel:
         mass=float(m.body_mass.sum()),
         inertia=inertia,
         torque_limit=float(cfg.torque_limit),
-        joint_range=rng,
     )
     return model
 
