@@ -16,8 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from locoplan.planning import support
-
-GRAVITY = 9.81
+from locoplan.planning.cart_table import GRAVITY
 
 
 def max_angular_acceleration(inertia: NDArray, mass: float, margin: float) -> NDArray:

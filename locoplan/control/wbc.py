@@ -11,7 +11,7 @@ clipped joint-tick is counted.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -24,8 +24,7 @@ from locoplan.control.force_qp import (
     cone_rows,
     wrench_matrix,
 )
-
-GRAVITY = 9.81
+from locoplan.planning.cart_table import GRAVITY
 
 
 @dataclass
@@ -35,7 +34,7 @@ class Reference:
     com_*: (3,) CoM position [m], velocity [m/s], acceleration [m/s^2]; rot (3, 3): desired trunk
     orientation; omega, omega_dot (3,): desired angular velocity [rad/s], acceleration [rad/s^2];
     stance: legs in contact, with fz_max [N] (a ramp while loading or unloading) and normal (3,);
-    feet_pos/feet_vel/feet_acc: desired foot-centre positions, velocities, accelerations.
+    feet_pos/feet_vel: desired foot-centre positions [m] and velocities [m/s].
     """
 
     com_pos: NDArray
@@ -48,7 +47,6 @@ class Reference:
     normals: dict[str, NDArray]
     feet_pos: dict[str, NDArray]
     feet_vel: dict[str, NDArray]
-    feet_acc: dict[str, NDArray] = field(default_factory=dict)
 
 
 @dataclass

@@ -20,7 +20,7 @@ from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.outcome import OutcomeMonitor
 from locoplan.planning.factory import make_planner
 from locoplan.planning.gait import gait_from_config
-from locoplan.planning.plan import PhasePlan, PlanState
+from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.robot.model import load_robot
 from locoplan.sim.mujoco_sim import Simulation, SimulationDiverged
 from locoplan.terrain import CostMap, build_heightmap
@@ -85,8 +85,6 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     # A swing foot touching the ground past this fraction of its swing has landed (our choice).
     early_frac = float(cfg.controller.early_touchdown)
     # Standing phase: a zero-length-swing "stance" reference at the initial CoM.
-    from locoplan.planning.plan import Phase
-
     stand = Phase(
         index=-1, swing_leg=None, t_start=0.0, duration=settle, com0=com0[:2].copy(),
         vel0=np.zeros(2), cop0=com0[:2].copy(), cop_shift=np.zeros(2),

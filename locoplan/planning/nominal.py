@@ -18,12 +18,8 @@ from numpy.typing import NDArray
 
 from locoplan.planning import cart_table, support
 from locoplan.planning.gait import Gait
+from locoplan.planning.horizon import rot2
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
-
-
-def rot2(yaw: float) -> NDArray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s], [s, c]])
 
 
 def _xy(feet: dict[str, NDArray]) -> NDArray:
