@@ -2,7 +2,7 @@
 # command line, Hydra-style:  locoplan plan terrain=flat seed=3 gait.velocity=0.2
 defaults:
   - robot: hyq
-  - terrain: stepping_stones
+  - terrain: paper_stones        # the authors' stepping-stone field (paper.md section 10)
   - gait: crawl
   - planner: coupled
   - controller: wbc

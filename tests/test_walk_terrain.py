@@ -8,7 +8,7 @@ from locoplan.experiment.trial import run_trial
 
 
 @pytest.mark.parametrize("overrides", [
-    [],                                   # the default scenario: coupled on stepping stones
+    [],                                   # the default scenario: coupled on paper_stones
     ["terrain=gap"],                      # a 25 cm gap
     ["terrain=stairs", "terrain.direction=up_down"],
     ["terrain=gap", "terrain.far_side=-0.12"],   # seed 1 lost a front foot over the near rim

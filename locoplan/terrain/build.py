@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from locoplan.errors import TerrainError
-from locoplan.terrain import generators, stones
+from locoplan.terrain import generators, paper_stones, stones
 from locoplan.terrain import validate as v
 from locoplan.terrain.heightmap import HeightMap
 from locoplan.terrain.image import image
@@ -17,6 +17,7 @@ from locoplan.terrain.image import image
 GENERATORS = MappingProxyType({
     "flat": generators.flat,
     "stepping_stones": stones.stepping_stones,
+    "paper_stones": paper_stones.paper_stones,
     "gap": generators.gap,
     "stairs": generators.stairs,
     "pallet": generators.pallet,
@@ -47,7 +48,8 @@ def build_heightmap(terrain_cfg: Any, rng: np.random.Generator,
         terrain_cfg: a DictConfig or mapping with ``name`` (a generator in :data:`GENERATORS` or
             ``image``) and that terrain's keys (see ``configs/terrain/<name>.yaml``).
         rng: the trial's random generator; the only source of random draws (stepping_stones
-            uses its own ``default_rng(terrain.seed)`` when ``terrain.seed`` is not null).
+            and paper_stones use their own ``default_rng(terrain.seed)`` when ``terrain.seed`` is
+            not null; paper_stones draws nothing when its jitters are 0).
         explicit_keys: terrain keys the user set on the command line (``"resolution"`` or
             ``"terrain.resolution"``); for ``image`` they beat the sidecar YAML. ``None``: the
             sidecar beats every config value.
