@@ -2,6 +2,9 @@
 # footholds of a receding horizon, all candidates of a generation evaluated in one vectorized call.
 name: coupled
 horizon: 6               # phases planned ahead: one cycle (T-RO: 6 or 8 steps were no better)
+free_durations: true     # CMA-ES optimizes the phase durations (false: the gait's nominal timing)
+timing: null             # the planner's own nominal {swing, stance} durations [s]; null: the gait's
+energy_axes: [1.0, 1.0]  # weights of the x and y CoM accelerations in the energy term (ours: equal)
 stability_margin: 0.1    # [m] r: CoP this far inside the support polygon (T-RO's 0.1 m)
 stability_samples: 3     # CoP samples per phase (ends decide feasibility; our choice)
 bounds:
@@ -10,9 +13,18 @@ bounds:
   cop_shift: [0.3, 0.3]  # [m] half-widths of the box of each phase's CoP variable: the shift dp, or
                          # with cop_variables=dcm the DCM end offset (our choice)
   foothold: [0.34, 0.28]   # [m] foothold region x, y (paper: 34 x 28 cm for the coupled planner)
-foothold_lead: 0.5       # fraction of the stance travel v (cycle - T_swing) placed ahead of the
-                         # nominal foot offset so each leg sweeps about its hip (0 = paper literal;
-                         # our choice, as the nominal planner)
+foothold_rule: neutral   # where a swing foot lands before its shift df: 'neutral' = CoM at the
+                         # phase end + nominal offset + half the stance travel the candidate plans
+                         # (its own touch-down velocity x the time until that leg swings again, from
+                         # its own durations), so the leg sweeps about its hip (Raibert's neutral
+                         # point, derived from the model: no stride constant; our choice);
+                         # 'paper' = CoM + nominal offset + df (paper.md section 3 literally)
+foothold_frame: reference  # what the foothold shifts df are relative to: 'com' = each candidate's
+                         # own rule point (paper.md section 3: a change of timing or CoP drags every
+                         # later foothold along, off the stone the shift had found, so CMA-ES can
+                         # only polish its initial guess); 'reference' = the rule points of the
+                         # initial guess's CoM, fixed for the replan, the candidate's own rule point
+                         # bounding the foothold through the soft 'reach' term (ours)
 lateral_from_path: true  # footholds' lateral position from the commanded path, not the swaying
                          # CoM (our choice, as the nominal planner)
 foothold_search_step: 0.02  # [m] grid of the initial foothold search over the cost map (T-RO's 2 cm grid)
@@ -36,17 +48,24 @@ weights:                 # ICRA 2017's weights are not published: our choice unl
   holes: 10000.0         # ours: per planned foothold in a hole (a trial-ending failure)
   stability: 10000.0     # soft constraint, per metre of violation (authors' 10 000)
   pendulum: 10000.0      # soft constraint, per metre of violation (authors' 10 000)
+  reach: 10000.0         # soft constraint, per metre outside the foothold region around the
+                         # candidate's own rule point (ours; as the authors' soft constraints)
   capture: 1000.0        # ours: terminal DCM inside the final support polygon
   box: 10.0              # ours: per scaled unit a CMA-ES sample lies outside its [0, 10] box
-cma:                     # paper: population 450-1850, sigma0 0.5-0.85, no cap: far too slow online
-  popsize: 32            # candidates per generation (our choice: bigger generations cost little
-                         # more to evaluate, and fewer of them save cma overhead; locoplan bench)
+cma:                     # paper: population 450-1850, sigma0 0.5-0.85, no cap (minutes per plan,
+                         # offline). Online, a replan must end well inside the phase it plans
+                         # (median <= 100 ms on one core): the compiled objective (planning/
+                         # kernel.py) costs ~0.1 ms a generation, cma's own ask/tell ~3-4 ms, so
+                         # the budget buys ~20 generations of 32 (our choice; locoplan bench)
+  popsize: 32            # candidates per generation (our choice)
   sigma0: 1.0            # [scaled units; each box spans 10] (our choice)
-  sigma_groups:          # multipliers of sigma0 per variable group (cma's CMA_stds; our choice)
+  sigma_groups:          # multipliers of sigma0 per variable group (cma's CMA_stds; our choice:
+                         # 1.0/0.1/1.0 improved the cost less than 0.6/0.05/0.5 at equal budgets)
     duration: 0.6        # 0.2 could not slow a step before a gap: 10/12 gap seeds, 0.6: 12/12
     cop: 0.05
     foothold: 0.5
-  max_iter: 8            # generation cap (our choice: see locoplan bench, cost vs evaluations)
-  patience: 4            # stop after this many generations without a relative gain of tol_rel
+  max_iter: 20           # generation cap (our choice: at 8 generations CMA-ES improved its initial
+                         # guess by a median 12 %, at 40 by 24 %, at 60 of 64 by 50 %)
+  patience: 8            # stop after this many generations without a relative gain of tol_rel
   tol_rel: 1.0e-3
   diagonal: false        # diagonal covariance only (cheaper generations)

@@ -1,51 +1,62 @@
-# Decoupled baseline (W15, paper.md sections 3 and 8): footholds first by a cost-map search in the
-# smaller region with nominal durations, then CMA-ES over the CoP variables with footholds fixed.
+# The decoupled baseline as published (W15 with its footstep planner; paper.md section 11), the
+# planner the paper beat (locoplan/planning/decoupled.py says how each stage maps onto W15's):
+# footholds first, by the cost map inside the 20 x 23.5 cm region along the commanded path, with
+# its own hand-set timing; then the CoM with the footholds and the timing fixed (accelerations,
+# w_y = 1.5 w_x, ZMP 6 cm inside the support polygon). Where W15 is silent: our choice, said so.
+# Nothing here is the coupled planner's own ingredient (no velocity, step, pendulum or reach term).
 name: decoupled
-horizon: 6               # phases planned ahead: one cycle (T-RO: 6 or 8 steps were no better)
-stability_margin: 0.1    # [m] r: CoP this far inside the support polygon (T-RO's 0.1 m)
+horizon: 6               # phases planned ahead: one cycle, as the coupled planner (W15 replanned
+                         # at about 0.5 Hz for goals up to 5 m; a cycle is 2.6 s here)
+free_durations: false    # W15: timing fixed (hand-tuned per terrain)
+timing:                  # W15's own timing, inside the published ranges (T-RO: swing 0.5-0.7 s,
+  swing: 0.5             # four-leg stance 0.05-1.4 s): the fastest published swing and a stance
+  stance: 0.3            # as long as the coupled planner's nominal (our choice; one setting for
+                         # every terrain: W15 tuned per terrain, we do not tune the baseline)
+energy_axes: [1.0, 1.5]  # W15: CoM accelerations with w_y = 1.5 w_x
+stability_margin: 0.06   # [m] W15: ZMP inside the support triangle shrunk by d = 6 cm
 stability_samples: 3     # CoP samples per phase (ends decide feasibility; our choice)
 bounds:
-  swing_T: [0.35, 0.9]   # [s] unused: durations are fixed at the gait's nominal values
-  stance_T: [0.15, 0.6]  # [s] unused: durations are fixed at the gait's nominal values
-  cop_shift: [0.3, 0.3]  # [m] half-widths of the box of each phase's CoP variable: the shift dp, or
-                         # with cop_variables=dcm the DCM end offset (our choice)
-  foothold: [0.20, 0.235]  # [m] foothold region x, y (paper: 20 x 23.5 cm for the decoupled planner)
-foothold_lead: 0.5       # fraction of the stance travel v (cycle - T_swing) placed ahead of the
-                         # nominal foot offset so each leg sweeps about its hip (0 = paper literal;
-                         # our choice, as the nominal planner)
-lateral_from_path: true  # footholds' lateral position from the commanded path, not the swaying
-                         # CoM (our choice, as the nominal planner)
-foothold_search_step: 0.02  # [m] grid of the initial foothold search over the cost map (T-RO's 2 cm grid)
-pendulum_length: [0.48, 0.64]  # [m] bounds on |x - p| (preview-model consistency; our choice)
+  swing_T: [0.35, 0.9]   # [s] unused: durations are fixed (planner.timing)
+  stance_T: [0.05, 1.4]  # [s] unused: durations are fixed (planner.timing)
+  cop_shift: [0.3, 0.3]  # [m] half-widths of the box of each phase's CoP variable (the DCM end
+                         # offset, as the coupled planner; our choice)
+  foothold: [0.20, 0.235]  # [m] foothold region x, y (W15: 20 x 23.5 cm)
+foothold_frame: com      # unused: footholds are fixed before the CoM is planned
+foothold_rule: neutral   # nominal footholds of the commanded body path: CoM + nominal offset + half
+                         # the stance travel at the commanded speed (W15's body-relative nominal
+                         # stance; our reading)
+lateral_from_path: true  # nominal footholds laterally from the commanded path (W15's body path)
+foothold_search_step: 0.02  # [m] grid of the foothold search (W15's 4 x 4 cm voxels; we search the
+                            # 2 cm cost map as the coupled planner does: no disadvantage)
+pendulum_length: [0.48, 0.64]  # [m] unused (weight 0)
 terrain_threshold: 0.8   # cost-map value above which the quadratic penalty applies (authors)
-terrain_gain: 4.0        # gain of that quadratic penalty (not published; our choice)
-warm_start: false        # start CMA-ES from the previous solution shifted by a phase (paper: no)
-cop_variables: dcm       # CoP entries: 'shift' = dp (paper), 'dcm' = offset of the phase-end DCM
-                         # from a reference, dp solved in closed form (ours: same trajectories,
-                         # without the e^{w t} sensitivity of dp over a 2.4 s horizon)
+terrain_gain: 4.0        # gain of that quadratic penalty (as the coupled planner)
+warm_start: false        # (paper: no)
+cop_variables: dcm       # CoP entries as DCM end offsets (ours, as the coupled planner: same
+                         # trajectories, better conditioned)
 free_start_cop: true     # first plan (robot standing): the CoP may start anywhere in the support
-                         # polygon; from rest a CoP moving linearly from the centre cannot bring
-                         # the CoM into the first swing triangle (ours)
-weights:                 # ICRA 2017's weights are not published: our choice unless said
-  step_duration: 1.0     # seed eq. 4, [1/s^2]
-  step_length: 50.0      # seed eq. 4, [1/m^2]
-  velocity: 300.0        # T-RO velocity tracking (T-RO's weight 300)
-  energy: 1.0            # seed eq. 5, CoM acceleration energy
-  terrain: 50.0          # seed eq. 5, cost map at the footholds (T-RO: 30, with its other scales)
-  holes: 10000.0         # ours: per planned foothold in a hole (a trial-ending failure)
-  stability: 10000.0     # soft constraint, per metre of violation (authors' 10 000)
-  pendulum: 10000.0      # soft constraint, per metre of violation (authors' 10 000)
-  capture: 1000.0        # ours: terminal DCM inside the final support polygon
-  box: 10.0              # ours: per scaled unit a CMA-ES sample lies outside its [0, 10] box
-cma:                     # paper: population 450-1850, sigma0 0.5-0.85, no cap: far too slow online
-  popsize: 32            # candidates per generation (our choice: bigger generations cost little
-                         # more to evaluate, and fewer of them save cma overhead; locoplan bench)
-  sigma0: 1.0            # [scaled units; each box spans 10] (our choice)
-  sigma_groups:          # multipliers of sigma0 per variable group (cma's CMA_stds; our choice)
-    duration: 0.2
+                         # polygon (as the coupled planner)
+weights:                 # the CoM stage's objective
+  step_duration: 0.0     # W15: no timing term
+  step_length: 0.0       # W15: no step term
+  velocity: 0.0          # W15: no velocity term (the footholds carry the body forward)
+  energy: 1.0            # W15: CoM accelerations (energy_axes weighs y 1.5 x)
+  terrain: 0.0           # footholds are fixed: a constant
+  holes: 0.0             # footholds are fixed: a constant
+  stability: 10000.0     # ZMP in the shrunk polygon: W15's hard constraint as a stiff soft one
+  pendulum: 0.0          # the coupled planner's preview-model term: not W15's
+  reach: 0.0             # footholds are fixed
+  capture: 1000.0        # terminal DCM inside the final support polygon (W15 planned to rest at
+                         # the goal; our receding horizon ends where it could stop)
+  box: 10.0              # per scaled unit a CMA-ES sample lies outside its [0, 10] box
+cma:                     # the same search as the coupled planner, on the CoP variables only
+  popsize: 32
+  sigma0: 1.0
+  sigma_groups:
+    duration: 0.6        # unused (durations fixed)
     cop: 0.05
-    foothold: 0.5
-  max_iter: 8            # generation cap (our choice: see locoplan bench, cost vs evaluations)
-  patience: 4            # stop after this many generations without a relative gain of tol_rel
+    foothold: 0.5        # unused (footholds fixed)
+  max_iter: 20
+  patience: 8
   tol_rel: 1.0e-3
-  diagonal: false        # diagonal covariance only (cheaper generations)
+  diagonal: false

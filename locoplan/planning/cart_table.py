@@ -68,8 +68,9 @@ def end_state(x0, v0, p0, dp, T, w) -> tuple[NDArray, NDArray]:
     return x, v
 
 
-def energy(x0, v0, p0, dp, T, w) -> NDArray:
-    """Closed-form integral of |x''|^2 over [0, T] [m^2/s^3], summed over the last axis.
+def energy(x0, v0, p0, dp, T, w, axis_weights=None) -> NDArray:
+    """Closed-form integral of |x''|^2 over [0, T] [m^2/s^3], summed over the last axis
+    (each axis weighted by axis_weights (d,) if given).
 
     w^4 [b1^2 (e^{2wT} - 1)/(2w) + b2^2 (1 - e^{-2wT})/(2w) + 2 b1 b2 T] per axis.
     """
@@ -81,4 +82,6 @@ def energy(x0, v0, p0, dp, T, w) -> NDArray:
         - b2**2 * np.expm1(-2 * w * T) / (2 * w)
         + 2 * b1 * b2 * T
     )
+    if axis_weights is not None:
+        per_axis = per_axis * np.asarray(axis_weights, dtype=float)
     return per_axis.sum(axis=-1)

@@ -106,6 +106,13 @@ def capture(dcm_margin: NDArray, margin: float) -> NDArray:
     return np.maximum(margin - dcm_margin, 0.0)
 
 
+def reach(excess: NDArray) -> NDArray:
+    """Soft constraint (ours): summed distance [m] (P, S) -> (P,) of the footholds outside the
+    foothold region around the foothold rule point of the CoM each candidate plans: the leg's
+    reach, and the convex support polygon the region keeps (paper.md section 3)."""
+    return excess.sum(axis=1)
+
+
 def box(excess: NDArray) -> NDArray:
     """Distance [scaled units] of a CMA-ES sample outside its [0, 10] box (it is clipped)."""
     return excess

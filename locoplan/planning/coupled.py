@@ -15,24 +15,38 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from locoplan.planning import cart_table, costs, support
+from locoplan.errors import ConfigError
+from locoplan.planning import cart_table, costs, kernel, support
 from locoplan.planning.gait import Gait
-from locoplan.planning.horizon import CCW, HorizonModel, Trajectory, rot2
+from locoplan.planning.horizon import CCW, HorizonModel, Trajectory, neutral_lead, rot2
 from locoplan.planning.optimizer import CMASettings, minimize
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Boxes, Layout, make_layout
 
 
+FOOTHOLD_RULES = ("neutral", "paper")
+"""planner.foothold_rule values (see :class:`~locoplan.planning.horizon.HorizonModel`)."""
+
+FOOTHOLD_FRAMES = ("reference", "com")
+"""planner.foothold_frame: what the foothold shifts df are relative to. 'com': each candidate's
+own rule point (paper.md section 3: a change of timing or CoP moves every later foothold);
+'reference': the rule points of the initial guess's CoM, fixed for the replan, the candidate's
+own rule point bounding the foothold softly (cost term 'reach')."""
+
+
 @dataclass(frozen=True)
 class Problem:
-    """One replan: the variables, the state, the fixed values of u (n,) and the reference the
-    CoP entries are relative to (xi_ref (H, 2) [m], None when they are plain shifts dp)."""
+    """One replan: the variables, the state, the fixed values of u (n,), the reference the
+    CoP entries are relative to (xi_ref (H, 2) [m], None when they are plain shifts dp), the
+    decoupled planner's fixed footholds and the anchors (H, 2) [m] the foothold shifts are
+    relative to (None: each candidate's own foothold rule point)."""
 
     layout: Layout
     state: PlanState
     u0: NDArray
     xi_ref: NDArray | None = None
     fixed_footholds: NDArray | None = None
+    anchors: NDArray | None = None
 
 
 class CoupledPlanner:
@@ -42,12 +56,15 @@ class CoupledPlanner:
     trial executes phases[0] and replans at its end.
     """
 
-    free_T = True
     free_df = True
 
     def __init__(self, cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator):
         pc = cfg.planner
+        if pc.get("timing") is not None:  # the planner's own nominal timing (decoupled baseline)
+            gait = replace(gait, swing_duration=float(pc.timing.swing),
+                           stance_duration=float(pc.timing.stance))
         self.gait, self.hm, self.cm, self.rng = gait, heightmap, costmap, rng
+        self.free_T = bool(pc.free_durations)
         self.horizon = int(pc.horizon)
         self.margin = float(pc.stability_margin)
         self.boxes = Boxes.from_config(pc.bounds)
@@ -61,8 +78,17 @@ class CoupledPlanner:
         self.warm_start = bool(pc.warm_start)
         self.free_start_cop = bool(pc.free_start_cop)
         self.dcm_variables = str(pc.cop_variables) == "dcm"
-        self.model = HorizonModel(robot, heightmap, gait, float(pc.foothold_lead),
-                                  bool(pc.lateral_from_path), int(pc.stability_samples))
+        rule = str(pc.foothold_rule)
+        if rule not in FOOTHOLD_RULES:
+            raise ConfigError(f"planner.foothold_rule '{rule}'",
+                              f"expected one of {', '.join(FOOTHOLD_RULES)}")
+        self.frame = str(pc.foothold_frame)
+        if self.frame not in FOOTHOLD_FRAMES:
+            raise ConfigError(f"planner.foothold_frame '{self.frame}'",
+                              f"expected one of {', '.join(FOOTHOLD_FRAMES)}")
+        self.model = HorizonModel(robot, heightmap, gait, rule, bool(pc.lateral_from_path),
+                                  int(pc.stability_samples), self.boxes.foothold,
+                                  (float(pc.energy_axes[0]), float(pc.energy_axes[1])))
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
 
@@ -86,11 +112,59 @@ class CoupledPlanner:
             "stability": costs.stability(traj.cop_margin, self.margin),
             "pendulum": costs.pendulum(traj.pend_length, *self.pendulum),
             "capture": costs.capture(traj.dcm_margin, self.margin),
+            "reach": costs.reach(traj.reach),
         }
+
+    def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
+        """The compiled objective's view of pb (planning/kernel.py): the same model and terms."""
+        layout, state, model, hm = pb.layout, pb.state, self.model, self.hm
+        H = layout.horizon
+        R = rot2(state.yaw)
+        swing = np.array([-1 if leg is None else CCW.index(leg) for leg in layout.swing_leg])
+        support = np.full((H, 4), -1)
+        for j, leg in enumerate(layout.swing_leg):
+            sup = model.support[leg]
+            support[j, :len(sup)] = sup
+        nan2 = np.full((H, 2), np.nan)
+        g = self.gait
+        v_des = R[:, 0] * g.velocity
+        params = np.zeros(16)
+        params[:15] = [model.h_nom, g.velocity, v_des[0], v_des[1], self.terrain_threshold,
+                       self.terrain_gain, self.margin, self.pendulum[0], self.pendulum[1],
+                       g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes]
+        hole = np.nan if hm.hole_below is None else float(hm.hole_below)
+        i64 = np.int64
+        return kernel.KernelProblem(
+            t_idx=layout.t_idx.astype(i64), dp_idx=layout.dp_idx.astype(i64),
+            df_idx=np.maximum(layout.df_idx, 0).astype(i64),
+            cop0_idx=(layout.cop0_idx if layout.cop0_idx is not None
+                      else np.array([-1, -1])).astype(i64),
+            swing=swing.astype(i64), edges=model.phase_edges(layout).astype(i64),
+            support=support.astype(i64),
+            t_nom=np.cumsum(layout.nominal[layout.t_idx]),
+            com=np.asarray(state.com, float), vel=np.asarray(state.com_vel, float),
+            cop=np.asarray(state.cop, float),
+            feet=np.array([state.feet[leg] for leg in CCW], float), R=np.ascontiguousarray(R),
+            offsets=np.array([model.offsets[leg] for leg in CCW], float),
+            xi_ref=nan2 if pb.xi_ref is None else np.ascontiguousarray(pb.xi_ref, float),
+            fixed=nan2 if pb.fixed_footholds is None else np.ascontiguousarray(
+                pb.fixed_footholds, float),
+            anchors=nan2 if pb.anchors is None else np.ascontiguousarray(pb.anchors, float),
+            samples=model.s.astype(float), z=np.ascontiguousarray(hm.z),
+            cost=np.ascontiguousarray(self.cm.total, float),
+            grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
+                           hole, 0.0]),
+            params=params,
+            weights=np.array([self.weights.get(k, 0.0) for k in kernel.TERMS]),
+            flags=np.array([pb.xi_ref is not None, pb.fixed_footholds is not None,
+                            pb.anchors is not None, model.neutral, model.lateral_from_path],
+                           dtype=i64),
+        )
 
     def simulate(self, u: NDArray, pb: Problem) -> Trajectory:
         """S(U) of parameter vectors u (P, n)."""
-        return self.model.simulate(u, pb.layout, pb.state, pb.fixed_footholds, pb.xi_ref)
+        return self.model.simulate(u, pb.layout, pb.state, pb.fixed_footholds, pb.xi_ref,
+                                   pb.anchors)
 
     def evaluate(self, u: NDArray, pb: Problem, excess: NDArray | None = None
                  ) -> tuple[NDArray, dict[str, NDArray]]:
@@ -110,12 +184,15 @@ class CoupledPlanner:
         feet = {leg: np.asarray(state.feet[leg], float) for leg in CCW}
         seq, t = [dict(feet)], 0.0
         lateral = R[:, 1]
+        lead = 0.0
+        if self.model.neutral:  # the foothold rule at the commanded speed and nominal timing
+            lead = float(neutral_lead(g.velocity, g.cycle_duration - g.swing_duration))
         for j, leg in enumerate(layout.swing_leg):
             t += layout.nominal[layout.t_idx[j]]
             if leg is not None:
                 com = np.asarray(state.com, float) + R[:, 0] * g.velocity * t
                 com = com - lateral * ((com - [0.0, state.lateral_ref]) @ lateral)
-                off = self.model.offsets[leg] + (0.0 if df is None else df[j])
+                off = self.model.offsets[leg] + [lead, 0.0] + (0.0 if df is None else df[j])
                 xy = com + R @ off
                 feet[leg] = np.array([xy[0], xy[1], float(self.hm.height(xy[0], xy[1]))])
             seq.append(dict(feet))
@@ -232,12 +309,16 @@ class CoupledPlanner:
             return pb
         fh = self.simulate(pb.u0[None, :], pb).footholds[0, :, :2]  # (S, 2) world
         R = rot2(pb.state.yaw)
-        df_world = pb.u0[layout.df_idx[sw]] @ R.T
-        off = costs.best_offsets(self.cm, self.hm, fh - df_world, self.boxes.foothold,
+        rule = fh - pb.u0[layout.df_idx[sw]] @ R.T  # the guess's foothold rule points
+        off = costs.best_offsets(self.cm, self.hm, rule, self.boxes.foothold,
                                  self.search_step, self.terrain_threshold, self.terrain_gain)
         u0 = pb.u0.copy()
         u0[layout.df_idx[sw]] = off @ R
-        return replace(pb, u0=u0)
+        anchors = None
+        if self.frame == "reference":
+            anchors = np.full((layout.horizon, 2), np.nan)
+            anchors[sw] = rule
+        return replace(pb, u0=u0, anchors=anchors)
 
     def warm_guess(self, pb: Problem) -> Problem:
         """The previous solution shifted by one phase (its first phase was executed)."""
@@ -271,9 +352,11 @@ class CoupledPlanner:
 
     def optimize(self, pb: Problem):
         """CMA-ES from pb.u0; returns (best u (n,), optimizer Result)."""
+        kp = self.kernel_problem(pb)
+
         def objective(z: NDArray) -> NDArray:
             u, excess = pb.layout.unscale(z, pb.u0)
-            return self.evaluate(u, pb, excess)[0]
+            return kernel.objective(u, excess, kp)[0]
 
         seed = int(self.rng.integers(2**31 - 1))
         res = minimize(objective, pb.layout.scale(pb.u0), self.settings, seed, self.stds(pb.layout))
@@ -311,6 +394,12 @@ class CoupledPlanner:
                 stance={lg: f for lg, f in feet.items() if lg != leg},
             ))
             t += float(traj.T[0, j])
+        guess = self.simulate(pb.u0[None, :], pb)
+        moved = np.linalg.norm(traj.footholds[0, :, :2] - guess.footholds[0, :, :2], axis=1)
         info = {"evaluations": res.evaluations, "iterations": res.iterations,
-                "history": res.history, "terms": {k: float(v[0]) for k, v in terms.items()}}
+                "history": res.history, "terms": {k: float(v[0]) for k, v in terms.items()},
+                # what CMA-ES changed against its initial guess (the ablation's evidence)
+                "guess_cost": float(res.history[0][1]) if res.history else float("nan"),
+                "foothold_moved_m": float(np.median(moved)) if len(moved) else 0.0,
+                "duration_moved_s": float(np.abs(traj.T[0] - guess.T[0]).mean())}
         return PhasePlan(phases=tuple(phases), planning_ms=ms, cost=float(total[0]), info=info)

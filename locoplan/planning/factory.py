@@ -20,8 +20,8 @@ def make_planner(cfg, robot, heightmap, costmap, rng: np.random.Generator):
         from locoplan.planning.coupled import CoupledPlanner
 
         return CoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
-    if name == "decoupled":
+    if name in ("decoupled", "decoupled_v1"):
         from locoplan.planning.decoupled import DecoupledPlanner
 
         return DecoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
-    raise ConfigError(f"planner.name '{name}'", "expected nominal, coupled or decoupled")
+    raise ConfigError(f"planner.name '{name}'", "expected nominal, coupled, decoupled or decoupled_v1")

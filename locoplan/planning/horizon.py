@@ -36,7 +36,9 @@ class Trajectory:
     height (P, H) [m] pendulum length used; energy (P, H) [m^2/s^3]; travel (P, H) [m] CoM
     displacement along the heading at each phase end; footholds (P, S, 3) [m] of the S swing
     phases; cop_margin (P, H, K) [m]; pend_length (P, H, 2) [m]; dcm_margin (P,) [m];
-    feet (P, H, 4, 3) [m]: the feet (CCW order) at each phase start.
+    feet (P, H, 4, 3) [m]: the feet (CCW order) at each phase start; reach (P, S) [m]: how far
+    each foothold lies outside the foothold region centred on the candidate's own foothold rule
+    point (0 inside; the leg's reach from the CoM the candidate plans).
     """
 
     T: NDArray
@@ -55,6 +57,7 @@ class Trajectory:
     pend_length: NDArray
     dcm_margin: NDArray
     feet: NDArray
+    reach: NDArray
 
 
 def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:
@@ -92,24 +95,39 @@ def phase_end(x0: NDArray, v0: NDArray, p0: NDArray, dp: NDArray, T: NDArray, w:
     return b1 * e + b2 * ei + p0 + dp, w_ * (b1 * e - b2 * ei) + dp / T_
 
 
+def neutral_lead(speed: NDArray, stance_time: NDArray) -> NDArray:
+    """Foothold lead [m] ahead of the hip at touch-down so that the hip passes over the foot
+    halfway through its stance (Raibert's neutral point): speed [m/s] of the CoM along the
+    heading at touch-down times half the stance time [s]; any shape (broadcast)."""
+    return 0.5 * speed * stance_time
+
+
 class HorizonModel:
     """S(U): the horizon's trajectory for a population of parameter vectors.
 
     robot: RobotModel (nominal_feet, com_height); heightmap: HeightMap; gait: Gait;
-    foothold_lead: fraction of the stance travel v (cycle - T_swing) added ahead of the nominal
-    foothold so the leg sweeps about its hip (0: the paper's foothold); lateral_from_path: place
-    footholds laterally from the commanded path instead of the swaying CoM; samples: K CoP
-    samples per phase for the stability term.
+    foothold_rule: where a swing foot lands before its shift df (see :func:`neutral_lead`):
+    ``"neutral"``, the CoM at the end of the swing plus the nominal foot offset plus half the
+    stance travel the candidate itself plans (its own CoM velocity at touch-down times the
+    time until that leg swings again, from its own durations), so the leg sweeps
+    symmetrically about its hip; ``"paper"``, no stance-travel term (paper.md section 3
+    literally); lateral_from_path: place footholds laterally from the commanded path instead
+    of the swaying CoM; samples: K CoP samples per phase for the stability term; region: (x, y)
+    foothold region [m] around the rule point (the 'reach' term); energy_axes: weights of the x
+    and y CoM accelerations in the energy term.
     """
 
-    def __init__(self, robot, heightmap, gait: Gait, foothold_lead: float,
-                 lateral_from_path: bool, samples: int) -> None:
+    def __init__(self, robot, heightmap, gait: Gait, foothold_rule: str,
+                 lateral_from_path: bool, samples: int,
+                 region: tuple[float, float] = (0.34, 0.28),
+                 energy_axes: tuple[float, float] = (1.0, 1.0)) -> None:
         self.hm = heightmap
+        self.energy_axes = np.array(energy_axes, float)
+        self.half_region = np.array(region, float) / 2
         self.gait = gait
         self.h_nom = float(robot.com_height)
-        lead = foothold_lead * gait.velocity * (gait.cycle_duration - gait.swing_duration)
-        self.offsets = {leg: np.asarray(robot.nominal_feet[leg][:2], float) + [lead, 0.0]
-                        for leg in CCW}
+        self.neutral = foothold_rule == "neutral"
+        self.offsets = {leg: np.asarray(robot.nominal_feet[leg][:2], float) for leg in CCW}
         self.lateral_from_path = lateral_from_path
         self.s = np.linspace(0.0, 1.0, max(2, int(samples)))
         self.support = {leg: [i for i, lg in enumerate(CCW) if lg != leg]
@@ -123,11 +141,18 @@ class HorizonModel:
             edges.append((e + e)[:4])
         self._edges = np.array(edges)  # (n_phases, 4, 2)
 
+    def phase_edges(self, layout: Layout) -> NDArray:
+        """(H, 4, 2) support-polygon edges of the layout's phases, as CCW foot indices."""
+        return self._edges[np.asarray(layout.phase_index) % len(self._edges)]
+
     def simulate(self, u: NDArray, layout: Layout, state: PlanState,
-                 fixed_footholds: NDArray | None = None, xi_ref: NDArray | None = None
-                 ) -> Trajectory:
+                 fixed_footholds: NDArray | None = None, xi_ref: NDArray | None = None,
+                 anchors: NDArray | None = None) -> Trajectory:
         """Roll out u (P, n). fixed_footholds (H, 2) [m]: world footholds (decoupled planner)
         used instead of CoM + offset + df for the swing phases (rows of stance phases unused).
+        anchors (H, 2) [m]: world points the foothold shifts df are relative to (one per swing,
+        the same for every candidate), instead of each candidate's own rule point; the rule
+        point then only bounds the foothold through ``Trajectory.reach``.
 
         xi_ref (H, 2) [m]: if given, the CoP entries of u are not the shifts dp but offsets of
         the DCM (xi = x + x'/w) at each phase end from xi_ref; the linear CoP shift that
@@ -152,6 +177,9 @@ class HorizonModel:
         p[:, 1:] = p[:, :1] + np.cumsum(dp, axis=1)
         slope = np.empty((P, H, 2))
         w = np.empty((P, H))
+        reach = np.zeros((P, H))
+        if self.neutral:  # time each leg stays in stance after its touch-down (P, H) [s]
+            stance_time = T.mean(axis=1, keepdims=True) * self.gait.n_phases - T
         for j, leg in enumerate(layout.swing_leg):
             fj = feet[:, j]
             feet[:, j + 1] = fj
@@ -169,19 +197,27 @@ class HorizonModel:
             x[:, j + 1], v[:, j + 1] = phase_end(x[:, j], v[:, j], p[:, j], dp[:, j], T[:, j], wj)
             if leg is not None:
                 i = CCW.index(leg)
+                xe = x[:, j + 1]
+                rule = xe + self.offsets[leg] @ R.T  # the foothold rule's point (P, 2)
+                if self.neutral:
+                    lead = neutral_lead(v[:, j + 1] @ heading, stance_time[:, j])
+                    rule = rule + lead[:, None] * heading
+                if self.lateral_from_path:
+                    off = xe @ lateral - state.lateral_ref * lateral[1]
+                    rule = rule - off[:, None] * lateral
                 if fixed_footholds is not None:
                     xy = np.broadcast_to(fixed_footholds[j], (P, 2))
+                elif anchors is not None:
+                    xy = anchors[j] + df[:, j] @ R.T
                 else:
-                    xe = x[:, j + 1]
-                    xy = xe + (self.offsets[leg] + df[:, j]) @ R.T
-                    if self.lateral_from_path:
-                        off = xe @ lateral - state.lateral_ref * lateral[1]
-                        xy = xy - off[:, None] * lateral
+                    xy = rule + df[:, j] @ R.T
+                rel = np.abs((xy - rule) @ R)  # heading frame
+                reach[:, j] = np.sqrt((np.maximum(rel - self.half_region, 0.0) ** 2).sum(-1))
                 feet[:, j + 1, i, :2] = xy
                 feet[:, j + 1, i, 2] = self.hm.height(xy[:, 0], xy[:, 1])
         # Everything below is batched over all phases at once.
         x0, p0 = x[:, :-1], p[:, :-1]
-        energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w)
+        energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w, self.energy_axes)
         h = self.h_nom + ((x0 - p0) * slope).sum(-1)
         dxe = x[:, 1:] - p[:, 1:]
         he = self.h_nom + (dxe * slope).sum(-1)
@@ -189,7 +225,7 @@ class HorizonModel:
                          np.sqrt((dxe * dxe).sum(-1) + he * he)], axis=-1)
         poly = feet[:, :-1, :, :2]
         sel = np.arange(H)[:, None]
-        edges = self._edges[np.asarray(layout.phase_index) % len(self._edges)]
+        edges = self.phase_edges(layout)
         starts, ends = poly[:, sel, edges[..., 0]], poly[:, sel, edges[..., 1]]
         samples = p0[:, :, None, :] + self.s[None, None, :, None] * dp[:, :, None, :]
         cop_margin = batch_distance(starts, ends, samples)
@@ -203,6 +239,7 @@ class HorizonModel:
             com_end=x[:, 1:], vel_end=v[:, 1:], height=h, energy=energy,
             travel=(x[:, 1:] - x[:, :1]) @ heading, footholds=fh, cop_margin=cop_margin,
             pend_length=pend, dcm_margin=dcm_margin, feet=feet[:, :-1],
+            reach=reach[:, swings],
         )
 
 

@@ -17,6 +17,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 
+NONFINITE_COST = 1e30
+"""Objective value given to a candidate whose cost is NaN or infinite."""
+
+
 @dataclass(frozen=True)
 class CMASettings:
     """popsize: candidates per iteration; sigma0: initial step [scaled units, box = 10];
@@ -92,7 +96,11 @@ def minimize(
     while it < settings.max_iter:
         X = np.asarray(es.ask())
         f = np.asarray(objective(X), dtype=float)
-        es.tell(list(X), f.tolist())
+        f = np.where(np.isfinite(f), f, NONFINITE_COST)  # a diverged rollout ranks last
+        try:
+            es.tell(list(X), f.tolist())
+        except (AssertionError, FloatingPointError, np.linalg.LinAlgError):
+            break  # cma's covariance degenerated (its own asserts): keep the best so far
         it += 1
         evals += len(X)
         i = int(np.argmin(f))

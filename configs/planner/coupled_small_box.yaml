@@ -1,0 +1,7 @@
+# Ablation (c): the coupled planner in the decoupled baseline's 20 x 23.5 cm foothold region
+# (results/ablation), instead of its own 34 x 28 cm.
+defaults:
+  - coupled
+  - _self_
+bounds:
+  foothold: [0.20, 0.235]

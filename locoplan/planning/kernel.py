@@ -1,0 +1,290 @@
+"""The planner's objective compiled with numba: S(U) and every cost term in one pass.
+
+:meth:`HorizonModel.simulate <locoplan.planning.horizon.HorizonModel.simulate>` plus
+:meth:`CoupledPlanner.terms <locoplan.planning.coupled.CoupledPlanner.terms>` in numpy cost a
+fixed 4-5 ms per call on this project's 2-core machine (a Python loop over the phases, each a few
+dozen small numpy calls), whatever the population. CMA-ES calls the objective once per
+generation, so that fixed cost bounded the search a replan could afford. This kernel does the
+same arithmetic candidate by candidate in compiled loops (no temporaries), and returns the
+weighted total and the unweighted terms. The numpy version stays the reference: tests/
+test_kernel.py checks the two agree on random populations of every planner variant.
+
+Only :func:`objective` is public; its arguments are plain arrays packed by
+:class:`KernelProblem` (planning/coupled.py builds one per replan).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+GRAVITY = 9.81  # [m/s^2], as planning/cart_table.py
+
+TERMS = ("step_duration", "step_length", "velocity", "energy", "terrain", "holes", "stability",
+         "pendulum", "capture", "reach", "box")
+"""Order of the terms in the kernel's (P, len(TERMS)) output."""
+
+
+@dataclass(frozen=True)
+class KernelProblem:
+    """Everything the kernel reads for one replan, as contiguous arrays (see objective())."""
+
+    t_idx: NDArray       # (H,) int64
+    dp_idx: NDArray      # (H, 2) int64
+    df_idx: NDArray      # (H, 2) int64, -1 for stance
+    cop0_idx: NDArray    # (2,) int64, -1: the CoP starts at the state's
+    swing: NDArray       # (H,) int64: CCW index of the swing leg, -1 for stance
+    edges: NDArray       # (H, 4, 2) int64: support-polygon edges (CCW foot indices)
+    support: NDArray     # (H, 4) int64: support feet (CCW indices), -1 padded
+    t_nom: NDArray       # (H,) [s] nominal elapsed time at each phase end
+    com: NDArray         # (2,) [m]
+    vel: NDArray         # (2,) [m/s]
+    cop: NDArray         # (2,) [m]
+    feet: NDArray        # (4, 3) [m] CCW
+    R: NDArray           # (2, 2) heading rotation
+    offsets: NDArray     # (4, 2) [m] nominal foot offsets, CCW
+    xi_ref: NDArray      # (H, 2) [m]; unused unless use_xi
+    fixed: NDArray       # (H, 2) [m]; unused unless use_fixed
+    anchors: NDArray     # (H, 2) [m]; unused unless use_anchors
+    samples: NDArray     # (K,) CoP sample fractions in [0, 1]
+    z: NDArray           # (ny, nx) [m] height map
+    cost: NDArray        # (ny, nx) cost map
+    grid: NDArray        # (7,): x0, y0, res, x_max, y_max, hole_below (nan: none), unused
+    params: NDArray      # (16,) scalars, see _P_* below
+    weights: NDArray     # (len(TERMS),)
+    flags: NDArray       # (5,) int64: use_xi, use_fixed, use_anchors, neutral, lateral_from_path
+
+
+# indices into params
+_P_HNOM, _P_VCMD, _P_VDX, _P_VDY, _P_THR, _P_GAIN, _P_MARGIN, _P_PMIN, _P_PMAX = range(9)
+_P_NPH, _P_LATREF, _P_HX, _P_HY, _P_EWX, _P_EWY = 9, 10, 11, 12, 13, 14
+
+
+@njit(cache=True, inline="always")
+def _bilinear(g, x0, y0, res, x, y):
+    ny, nx = g.shape
+    fx = min(max((x - x0) / res, 0.0), nx - 1.0)
+    fy = min(max((y - y0) / res, 0.0), ny - 1.0)
+    ix = min(int(fx), nx - 2)
+    iy = min(int(fy), ny - 2)
+    tx, ty = fx - ix, fy - iy
+    return ((g[iy, ix] * (1 - tx) + g[iy, ix + 1] * tx) * (1 - ty)
+            + (g[iy + 1, ix] * (1 - tx) + g[iy + 1, ix + 1] * tx) * ty)
+
+
+@njit(cache=True, inline="always")
+def _edge_distance(feet, e, px, py):
+    """Signed distance of (px, py) to the polygon of edges e (4, 2) over feet (4, 3)."""
+    best = 1e300
+    for k in range(4):
+        sx, sy = feet[e[k, 0], 0], feet[e[k, 0], 1]
+        dx, dy = feet[e[k, 1], 0] - sx, feet[e[k, 1], 1] - sy
+        nx, ny = -dy, dx
+        norm = math.sqrt(nx * nx + ny * ny) + 1e-12
+        nx, ny = nx / norm, ny / norm
+        d = px * nx + py * ny - (nx * sx + ny * sy)
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support, t_nom, com,
+               vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, cmap, grid,
+               params, weights, flags, out):
+    P = U.shape[0]
+    H = t_idx.shape[0]
+    K = samples.shape[0]
+    x0g, y0g, res, xmax, ymax, hole_below = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]
+    has_hole = not math.isnan(hole_below)
+    h_nom, v_cmd = params[_P_HNOM], params[_P_VCMD]
+    vdx, vdy = params[_P_VDX], params[_P_VDY]
+    thr, gain, margin = params[_P_THR], params[_P_GAIN], params[_P_MARGIN]
+    pmin, pmax, nph, lat_ref = params[_P_PMIN], params[_P_PMAX], params[_P_NPH], params[_P_LATREF]
+    hx, hy = params[_P_HX], params[_P_HY]
+    ewx, ewy = params[_P_EWX], params[_P_EWY]
+    use_xi, use_fixed, use_anchors = flags[0] == 1, flags[1] == 1, flags[2] == 1
+    neutral, lat_path = flags[3] == 1, flags[4] == 1
+    hdx, hdy = R[0, 0], R[1, 0]  # heading
+    ldx, ldy = R[0, 1], R[1, 1]  # lateral
+    feet = np.empty((4, 3))
+    T = np.empty(H)
+    for c in range(P):
+        for i in range(4):
+            for k in range(3):
+                feet[i, k] = feet0[i, k]
+        sumT = 0.0
+        for j in range(H):
+            T[j] = U[c, t_idx[j]]
+            sumT += T[j]
+        meanT = sumT / H
+        x, y = com[0], com[1]
+        vx, vy = vel[0], vel[1]
+        px, py = cop[0], cop[1]
+        if cop0_idx[0] >= 0:
+            px += U[c, cop0_idx[0]]
+            py += U[c, cop0_idx[1]]
+        e_energy = 0.0
+        e_terrain = 0.0
+        e_holes = 0.0
+        e_stab = 0.0
+        e_pend = 0.0
+        e_reach = 0.0
+        sum_travel = 0.0
+        sum_t = 0.0
+        t_acc = 0.0
+        w = 1.0
+        for j in range(H):
+            Tj = T[j]
+            # plane through the support feet -> pendulum height and omega
+            m = 0
+            mx = 0.0
+            my = 0.0
+            mz = 0.0
+            for k in range(4):
+                f = support[j, k]
+                if f >= 0:
+                    mx += feet[f, 0]
+                    my += feet[f, 1]
+                    mz += feet[f, 2]
+                    m += 1
+            mx /= m
+            my /= m
+            mz /= m
+            sxx = syy = sxy = sxz = syz = 0.0
+            for k in range(4):
+                f = support[j, k]
+                if f >= 0:
+                    ax, ay, az = feet[f, 0] - mx, feet[f, 1] - my, feet[f, 2] - mz
+                    sxx += ax * ax
+                    syy += ay * ay
+                    sxy += ax * ay
+                    sxz += ax * az
+                    syz += ay * az
+            det = sxx * syy - sxy * sxy + 1e-12
+            sa = (syy * sxz - sxy * syz) / det
+            sb = (sxx * syz - sxy * sxz) / det
+            dx0, dy0 = x - px, y - py
+            h0 = h_nom + sa * dx0 + sb * dy0
+            hc = min(max(h0, 0.5 * h_nom), 1.5 * h_nom)
+            w = math.sqrt(GRAVITY / hc)
+            wT = w * Tj
+            e = math.exp(wT)
+            if use_xi:
+                tx_ = xi_ref[j, 0] + U[c, dp_idx[j, 0]]
+                ty_ = xi_ref[j, 1] + U[c, dp_idx[j, 1]]
+                xix, xiy = x + vx / w, y + vy / w
+                dpx = (tx_ - px - (xix - px) * e) * wT / (wT + 1 - e)
+                dpy = (ty_ - py - (xiy - py) * e) * wT / (wT + 1 - e)
+            else:
+                dpx, dpy = U[c, dp_idx[j, 0]], U[c, dp_idx[j, 1]]
+            # cart-table phase end (paper.md section 1)
+            ei = 1.0 / e
+            b1x = 0.5 * dx0 + (vx * Tj - dpx) / (2.0 * wT)
+            b2x = 0.5 * dx0 - (vx * Tj - dpx) / (2.0 * wT)
+            b1y = 0.5 * dy0 + (vy * Tj - dpy) / (2.0 * wT)
+            b2y = 0.5 * dy0 - (vy * Tj - dpy) / (2.0 * wT)
+            xe = b1x * e + b2x * ei + px + dpx
+            ye = b1y * e + b2y * ei + py + dpy
+            vxe = w * (b1x * e - b2x * ei) + dpx / Tj
+            vye = w * (b1y * e - b2y * ei) + dpy / Tj
+            w4 = w ** 4
+            ep2 = math.expm1(2 * wT)
+            em2 = math.expm1(-2 * wT)
+            e_energy += ewx * w4 * (b1x * b1x * ep2 / (2 * w) - b2x * b2x * em2 / (2 * w)
+                                    + 2 * b1x * b2x * Tj)
+            e_energy += ewy * w4 * (b1y * b1y * ep2 / (2 * w) - b2y * b2y * em2 / (2 * w)
+                                    + 2 * b1y * b2y * Tj)
+            # stability: CoP samples against this phase's support polygon (feet at its start)
+            for k in range(K):
+                s = samples[k]
+                d = _edge_distance(feet, edges[j], px + s * dpx, py + s * dpy)
+                if margin - d > 0:
+                    e_stab += margin - d
+            # pendulum length at both ends (slope of this phase's plane)
+            pxe, pye = px + dpx, py + dpy
+            he = h_nom + sa * (xe - pxe) + sb * (ye - pye)
+            for L in (math.sqrt(dx0 * dx0 + dy0 * dy0 + h0 * h0),
+                      math.sqrt((xe - pxe) ** 2 + (ye - pye) ** 2 + he * he)):
+                if L > pmax:
+                    e_pend += L - pmax
+                if L < pmin:
+                    e_pend += pmin - L
+            # the swing foot lands
+            i = swing[j]
+            if i >= 0:
+                rx = xe + R[0, 0] * offsets[i, 0] + R[0, 1] * offsets[i, 1]
+                ry = ye + R[1, 0] * offsets[i, 0] + R[1, 1] * offsets[i, 1]
+                if neutral:
+                    lead = 0.5 * (vxe * hdx + vye * hdy) * (meanT * nph - Tj)
+                    rx += lead * hdx
+                    ry += lead * hdy
+                if lat_path:
+                    off = xe * ldx + ye * ldy - lat_ref * ldy
+                    rx -= off * ldx
+                    ry -= off * ldy
+                dfx, dfy = U[c, df_idx[j, 0]], U[c, df_idx[j, 1]]
+                if use_fixed:
+                    fx, fy = fixed[j, 0], fixed[j, 1]
+                elif use_anchors:
+                    fx = anchors[j, 0] + R[0, 0] * dfx + R[0, 1] * dfy
+                    fy = anchors[j, 1] + R[1, 0] * dfx + R[1, 1] * dfy
+                else:
+                    fx = rx + R[0, 0] * dfx + R[0, 1] * dfy
+                    fy = ry + R[1, 0] * dfx + R[1, 1] * dfy
+                qx = abs((fx - rx) * R[0, 0] + (fy - ry) * R[1, 0])
+                qy = abs((fx - rx) * R[0, 1] + (fy - ry) * R[1, 1])
+                ox, oy = max(qx - hx, 0.0), max(qy - hy, 0.0)
+                e_reach += math.sqrt(ox * ox + oy * oy)
+                fz = _bilinear(z, x0g, y0g, res, fx, fy)
+                hole = (has_hole and fz < hole_below) or not (
+                    x0g - 1e-9 <= fx <= xmax + 1e-9 and y0g - 1e-9 <= fy <= ymax + 1e-9)
+                tc = 1.0 if hole else _bilinear(cmap, x0g, y0g, res, fx, fy)
+                over = max(tc - thr, 0.0) / max(1.0 - thr, 1e-9)
+                e_terrain += tc + gain * over * over
+                if hole:
+                    e_holes += 1.0
+                feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
+            t_acc += Tj
+            sum_t += t_acc - t_nom[j]
+            sum_travel += ((xe - com[0]) * hdx + (ye - com[1]) * hdy) - v_cmd * t_nom[j]
+            x, y, vx, vy, px, py = xe, ye, vxe, vye, pxe, pye
+        # terminal DCM in the final support polygon
+        xix, xiy = x + vx / w, y + vy / w
+        best = 1e300
+        for k in range(4):
+            sx, sy = feet[k, 0], feet[k, 1]
+            dx, dy = feet[(k + 1) % 4, 0] - sx, feet[(k + 1) % 4, 1] - sy
+            nx, ny = -dy, dx
+            norm = math.sqrt(nx * nx + ny * ny) + 1e-12
+            d = (xix * nx + xiy * ny - (nx * sx + ny * sy)) / norm
+            if d < best:
+                best = d
+        vmx, vmy = (x - com[0]) / sumT - vdx, (y - com[1]) / sumT - vdy
+        out[c, 0] = sum_t * sum_t
+        out[c, 1] = sum_travel * sum_travel
+        out[c, 2] = vmx * vmx + vmy * vmy
+        out[c, 3] = e_energy
+        out[c, 4] = e_terrain
+        out[c, 5] = e_holes
+        out[c, 6] = e_stab
+        out[c, 7] = e_pend
+        out[c, 8] = max(margin - best, 0.0)
+        out[c, 9] = e_reach
+        out[c, 10] = excess[c]
+
+
+def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, NDArray]:
+    """Weighted total (P,) and unweighted terms (P, len(TERMS)) of parameter vectors U (P, n)
+    [physical units] with box excess (P,) [scaled units]."""
+    U = np.ascontiguousarray(U, dtype=np.float64)
+    out = np.empty((len(U), len(TERMS)))
+    _objective(U, np.ascontiguousarray(excess, dtype=np.float64), kp.t_idx, kp.dp_idx,
+               kp.df_idx, kp.cop0_idx, kp.swing, kp.edges, kp.support, kp.t_nom, kp.com,
+               kp.vel, kp.cop, kp.feet, kp.R, kp.offsets, kp.xi_ref, kp.fixed, kp.anchors,
+               kp.samples, kp.z, kp.cost, kp.grid, kp.params, kp.weights, kp.flags, out)
+    return out @ kp.weights, out

@@ -1,0 +1,59 @@
+"""The compiled objective (planning/kernel.py) against the numpy reference (HorizonModel.simulate
+plus CoupledPlanner.terms): the same terms, to rounding, for random populations of every planner
+variant, on terrains with holes, slopes and steps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from locoplan.config import compose_config
+from locoplan.planning import kernel
+from locoplan.planning.rollout import build, start_state
+
+VARIANTS = [
+    ["planner=coupled"],
+    ["planner=coupled", "planner.foothold_frame=com"],
+    ["planner=coupled", "planner.foothold_rule=paper", "planner.lateral_from_path=false"],
+    ["planner=coupled", "planner.cop_variables=shift"],
+    ["planner=decoupled"],
+    ["planner=decoupled_v1"],
+]
+TERRAINS = ["paper_stones", "stairs", "gap"]
+
+
+def _problems(overrides):
+    cfg = compose_config(overrides)
+    robot, hm, cm, planner, gait, _ = build(cfg)
+    state = start_state(robot, hm, gait, float(cfg.planner.stability_margin))
+    pbs = [planner.problem(state)]  # the first plan: the initial CoP is a variable
+    for _ in range(7):  # and some states of a plan-only walk (the CoP continuous)
+        state = planner.plan(state).next_state()
+    pbs.append(planner.problem(state))
+    return planner, pbs
+
+
+@pytest.mark.parametrize("terrain", TERRAINS)
+@pytest.mark.parametrize("variant", VARIANTS, ids=lambda v: "-".join(v))
+def test_kernel_matches_numpy_reference(variant, terrain):
+    planner, pbs = _problems([f"terrain={terrain}", *variant])
+    rng = np.random.default_rng(7)
+    for pb in pbs:
+        z0 = pb.layout.scale(pb.u0)
+        # near the guess and far from it (outside the boxes too: the box term)
+        Z = np.vstack([z0 + rng.normal(0, 0.3, (16, len(z0))),
+                       z0 + rng.normal(0, 3.0, (16, len(z0)))])
+        u, excess = pb.layout.unscale(Z, pb.u0)
+        total_k, terms_k = kernel.objective(u, excess, planner.kernel_problem(pb))
+        total_n, terms_n = planner.evaluate(u, pb, excess)
+        for i, name in enumerate(kernel.TERMS):
+            np.testing.assert_allclose(terms_k[:, i], terms_n[name], rtol=1e-9, atol=1e-9,
+                                       err_msg=name)
+        np.testing.assert_allclose(total_k, total_n, rtol=1e-9, atol=1e-9)
+        assert np.ptp(total_n) > 0  # the population really differs
+
+
+def test_kernel_terms_are_every_numpy_term():
+    planner, (pb, _) = _problems(["terrain=flat"])
+    _, terms = planner.evaluate(pb.u0[None], pb, np.zeros(1))
+    assert set(terms) == set(kernel.TERMS)
