@@ -18,6 +18,32 @@ sim:
   init_rot_noise: 0.02  # [rad] std of the initial roll/pitch/yaw perturbation (our choice)
   fall_height: 0.30     # [m] trunk below this height above the ground under it: fell (our choice)
   fall_angle: 0.6       # [rad] |roll| or |pitch| beyond this: fell (our choice)
+  friction: 0.7         # the terrain's mu: sliding friction of every contact with the ground
+                        #   (paper/T-RO: 0.7); the controller's cones use it unless
+                        #   controller.friction is set
+
+# What counts as a success (paper.md section 8: crossing "without stepping into a gap and
+# without hitting torque or kinematic limits"). A limit exceeded beyond its tolerance ends the
+# trial at once as torque_limit or joint_limit; null: recorded in trial.json, never ends a trial.
+scoring:
+  torque_tolerance_s: 0.02     # [s] a joint's demanded torque (before clipping) beyond
+                               #   robot.torque_limit for longer than this without a break:
+                               #   torque_limit (our choice: 5 control ticks at 250 Hz)
+  joint_range_tolerance: 0.01  # [rad] a joint further than this past its range (the URDF's):
+                               #   joint_limit (our choice). The MJCF's stops are MuJoCo's soft
+                               #   limit constraints: 150 N m held into a stop of a leg in the air
+                               #   goes 0.008 (HAA), 0.023 (HFE), 0.25 rad (KFE) past it
+  joint_speed_limit: 12.0      # [rad/s] per joint (paper.md section 9: 12 rad/s in the model)
+  joint_speed_tolerance: 1.0   # [rad/s] a joint faster than the limit plus this: joint_limit
+                               #   (our choice; walking at 0.15 m/s peaks at 7.5-9.5 rad/s)
+  shank_contact_tolerance_s: 0.2  # [s] a shank touching the terrain is counted
+                               #   (shank_contact_ticks); one touching it for longer than this
+                               #   without a break ends the trial as fell: the leg, not the foot,
+                               #   carries the robot (our choice). A thigh or the trunk touching
+                               #   ends it as fell at once.
+  knee_radius: 0.06            # [m] a thigh or shank contact this near the knee joint is a knee
+                               #   contact (knee_contact_ticks): the thigh capsule's end (4 cm
+                               #   radius, 2 cm past the knee) plus 2 cm (our choice)
 
 # Terrain cost map (paper.md section 5); the planner reads it through the terrain's CostMap.
 costmap:

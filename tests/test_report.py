@@ -113,3 +113,17 @@ def test_report_with_a_single_planner_and_no_numeric_key(tmp_path):
     with open(tmp_path / "report.csv", newline="") as f:
         (row,) = list(csv.DictReader(f))
     assert (row["trials"], float(row["success_rate"])) == ("4", 0.5)
+
+
+def test_the_paper_scoring_reasons_are_counted(tmp_path):
+    recs = [_rec(0, "coupled", 0.1, False, "torque_limit", 0.1, p50=1, p95=2, rtf=1),
+            _rec(1, "coupled", 0.1, False, "torque_limit", 0.1, p50=1, p95=2, rtf=1),
+            _rec(2, "coupled", 0.1, False, "joint_limit", 0.1, p50=1, p95=2, rtf=1),
+            _rec(3, "coupled", 0.1, True, "reached_goal", 0.1, p50=1, p95=2, rtf=1),
+            _rec(4, "decoupled", 0.1, True, "reached_goal", 0.1, p50=1, p95=2, rtf=1)]
+    write_report(_sweep(tmp_path, recs))
+    with open(tmp_path / "report.csv", newline="") as f:
+        rows = {r["planner"]: r for r in csv.DictReader(f)}
+    c, d = rows["coupled"], rows["decoupled"]
+    assert (c["n_torque_limit"], c["n_joint_limit"], c["successes"]) == ("2", "1", "1")
+    assert (d["n_torque_limit"], d["n_joint_limit"]) == ("0", "0")  # a column even when unseen

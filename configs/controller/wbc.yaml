@@ -2,7 +2,8 @@
 # joint PD. Gains are T-RO's where published (paper.md section 7), otherwise our choice.
 name: wbc
 rate: 250.0              # [Hz] controller rate (T-RO: 250 Hz); torques held between ticks
-friction: 0.7            # mu of the linearized friction cones (T-RO: 0.7)
+friction: null           # mu of the linearized friction cones; null: the terrain's
+                         #   sim.friction (T-RO: 0.7)
 fz_min: 10.0             # [N] minimum normal force of a stance foot (our choice)
 fz_max: 800.0            # [N] maximum normal force of a stance foot (our choice)
 force_reg: 1.0e-4        # W: force regularization weight (our choice)

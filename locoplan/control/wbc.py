@@ -6,7 +6,8 @@ centroidal wrench: feed-forward from the plan's CoM acceleration plus PD on the 
 the trunk orientation. Swing legs get a Cartesian PD on the swing reference. q_d comes from one
 differential-IK step of every foot's desired position in the desired trunk frame; the joint PD
 is low-gain and absorbs the unexpected. Torques are clipped to the robot's limit and every
-clipped joint-tick is counted.
+clipped joint-tick is counted; the torques before clipping are kept (``demanded``) for the
+trial's torque-limit check.
 """
 
 from __future__ import annotations
@@ -59,7 +60,10 @@ class ControlStats:
 class WholeBodyController:
     """Computes joint torques from the MuJoCo state and a Reference. One per simulation."""
 
-    def __init__(self, robot, m: mujoco.MjModel, ccfg) -> None:
+    def __init__(self, robot, m: mujoco.MjModel, ccfg, friction: float | None = None) -> None:
+        """friction: mu of the friction cones [-], or None for ``ccfg.friction``. The trial
+        passes the resolved value: ``controller.friction``, or the terrain's ``sim.friction``
+        when that is null (experiment/trial.py, controller_friction)."""
         self.robot = robot
         self.m = m
         self.legs = robot.legs
@@ -74,13 +78,17 @@ class WholeBodyController:
         self.kd_swing = float(ccfg.kd_swing)
         self.kp_joint = float(ccfg.kp_joint)
         self.kd_joint = float(ccfg.kd_joint)
-        self.mu = float(ccfg.friction)
+        mu = ccfg.friction if friction is None else friction
+        if mu is None:
+            raise ValueError("controller.friction is null: pass the terrain's mu as friction=")
+        self.mu = float(mu)
         self.fz_min = float(ccfg.fz_min)
         self.reg = float(ccfg.force_reg)
         self.wrench_weight = np.array([1.0, 1.0, 1.0, 10.0, 10.0, 10.0])
         self.tau_max = robot.torque_limit
         self.qp = ForceQP()
         self.stats = ControlStats()
+        self.demanded = np.zeros(m.nu)  # [N m] the last tick's torques before clipping
         self._jacp = np.zeros((3, m.nv))
         self._jacc = np.zeros((3, m.nv))
         self.last_forces: dict[str, NDArray] = {}
@@ -181,6 +189,7 @@ class WholeBodyController:
         t_pd = self.kp_joint * dq + self.kd_joint * (sol[:, :, 1] - d.qvel[self._qvel])
         tau = np.zeros(self.m.nu)
         tau[self._ctrl] = t_ff + t_pd
+        self.demanded = tau
         clipped = np.abs(tau) > self.tau_max
         self.stats.torque_clipped += int(clipped.sum())
         self.stats.ticks += 1

@@ -1,23 +1,56 @@
-"""How a trial ends: reached the goal, fell, stepped into a gap, timed out, diverged."""
+"""How a trial ends: reached the goal, fell, stepped into a gap, a torque or joint limit, timed
+out, diverged.
+
+The paper's success (paper.md section 8): crossing without stepping into a gap and without
+hitting torque or kinematic limits. So a limit ends the trial the moment it is exceeded (beyond
+the ``scoring`` tolerances), and ``reached_goal`` is a success only because nothing ended the
+trial before.
+"""
 
 from __future__ import annotations
 
 import math
 
 import mujoco
+import numpy as np
 
-REASONS = ("reached_goal", "fell", "stepped_in_gap", "timeout", "diverged")
+REASONS = ("reached_goal", "fell", "stepped_in_gap", "torque_limit", "joint_limit", "timeout",
+           "diverged")
+JOINTS = ("haa", "hfe", "kfe")
+
+
+def _tolerance(cfg, key: str) -> float:
+    """A scoring tolerance; null means "recorded, never ends a trial" (infinite)."""
+    v = cfg.get(key) if cfg is not None else None
+    return math.inf if v is None else float(v)
 
 
 class OutcomeMonitor:
-    """Checks the end conditions of a trial on the forward-computed MuJoCo state.
+    """Checks the end conditions of a trial on the forward-computed MuJoCo state, once per
+    control tick, and keeps the per-trial limit and leg-contact numbers (:meth:`summary`).
 
-    fell: trunk origin less than fall_height [m] above the ground under it, |roll| or |pitch|
-    beyond fall_angle [rad], or the trunk or a thigh touching the terrain. stepped_in_gap: a foot
-    touches ground below the terrain's hole_below [m].
+    Checked in this order (the first that holds ends the trial):
+
+    - torque_limit: a joint's demanded torque (the controller's output before clipping) beyond
+      robot.torque_limit for longer than scoring.torque_tolerance_s without a break;
+    - joint_limit: a joint more than scoring.joint_range_tolerance [rad] past its range (the
+      MJCF's, i.e. the URDF's), or faster than scoring.joint_speed_limit plus
+      scoring.joint_speed_tolerance [rad/s];
+    - reached_goal: the CoM passed the terrain's goal x;
+    - fell: trunk origin less than fall_height [m] above the ground under it, |roll| or |pitch|
+      beyond fall_angle [rad], the trunk or a thigh touching the terrain, or one shank touching
+      it for longer than scoring.shank_contact_tolerance_s without a break;
+    - stepped_in_gap: a foot touches ground below the terrain's hole_below [m];
+    - timeout: sim.max_time reached.
+
+    Shank contacts shorter than the tolerance only count (``shank_contact_ticks``); a knee
+    contact (a terrain contact of a thigh or shank within scoring.knee_radius of the knee joint)
+    counts in ``knee_contact_ticks``; one on the thigh also ends the trial as fell (the knee
+    sits inside the thigh capsule's end).
     """
 
-    def __init__(self, m: mujoco.MjModel, robot, heightmap, sim_cfg) -> None:
+    def __init__(self, m: mujoco.MjModel, robot, heightmap, sim_cfg, scoring_cfg=None,
+                 control_dt: float | None = None) -> None:
         self.robot = robot
         self.hm = heightmap
         self.fall_height = float(sim_cfg.fall_height)
@@ -30,13 +63,54 @@ class OutcomeMonitor:
             for leg in robot.legs
         }
         body_geoms = []
+        self.shanks: dict[int, int] = {}  # shank geom -> leg number
+        self.thighs: dict[int, int] = {}
         for g in range(m.ngeom):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
             if name == "trunk" or name.endswith("_thigh"):
                 body_geoms.append(g)
+            for i, leg in enumerate(robot.legs):
+                if name == f"{leg}_shank":
+                    self.shanks[g] = i
+                elif name == f"{leg}_thigh":
+                    self.thighs[g] = i
         self.body_geoms = set(body_geoms)
         self.m = m
         self.detail = ""  # what ended the trial, in words (trial.json's "detail")
+
+        # The 12 leg joints, legs in robot.legs order, HAA/HFE/KFE.
+        jids = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_{j}_joint")
+                         for leg in robot.legs for j in JOINTS])
+        self.joint_names = [f"{leg}_{j}_joint" for leg in robot.legs for j in JOINTS]
+        self._qadr = m.jnt_qposadr[jids]
+        self._dadr = m.jnt_dofadr[jids]
+        self._act = np.concatenate([robot.leg_index[leg].ctrl for leg in robot.legs])
+        self._lo, self._hi = m.jnt_range[jids, 0].copy(), m.jnt_range[jids, 1].copy()
+        self._limited = m.jnt_limited[jids].astype(bool)
+        # the knee: origin of the KFE joint's body (the hinge axis passes through it)
+        self._knee_body = m.jnt_bodyid[jids[2::3]]
+        # Without a scoring block nothing but the fall, gap, goal and timeout ends a trial.
+        sc = scoring_cfg
+        self.tau_limit = float(robot.torque_limit)
+        self.torque_tol = _tolerance(sc, "torque_tolerance_s")
+        self.range_tol = _tolerance(sc, "joint_range_tolerance")
+        self.speed_limit = _tolerance(sc, "joint_speed_limit")
+        self.speed_tol = float(sc.get("joint_speed_tolerance") or 0.0) if sc is not None else 0.0
+        self.shank_tol = _tolerance(sc, "shank_contact_tolerance_s")
+        self.knee_radius = float(sc.get("knee_radius") or 0.0) if sc is not None else 0.0
+        if sc is not None and control_dt is None:
+            raise ValueError("OutcomeMonitor: scoring needs the control period control_dt [s]")
+        self.dt = float(control_dt or 0.0)  # [s] the control period: check() runs once per tick
+        # running numbers of the trial
+        self._over_ticks = np.zeros(len(jids), dtype=int)  # consecutive ticks beyond tau_limit
+        self._shank_ticks = np.zeros(len(robot.legs), dtype=int)  # consecutive shank contact
+        self.max_tau = 0.0
+        self.max_overrun_ticks = 0
+        self.max_range_excess = 0.0
+        self.max_speed = 0.0
+        self.shank_contact_ticks = 0
+        self.knee_contact_ticks = 0
+        self.first_shank_contact: str | None = None
 
     def _height(self, x: float, y: float) -> float:
         """HeightMap.height for one point, in plain floats (this runs every control tick)."""
@@ -50,8 +124,83 @@ class OutcomeMonitor:
         return float((1 - ay) * ((1 - ax) * z[iy, ix] + ax * z[iy, ix + 1])
                      + ay * ((1 - ax) * z[iy + 1, ix] + ax * z[iy + 1, ix + 1]))
 
-    def check(self, d: mujoco.MjData, com_x: float) -> str | None:
-        """A reason from REASONS if the trial is over, else None."""
+    def check_limits(self, d: mujoco.MjData, tau: np.ndarray | None) -> str | None:
+        """torque_limit or joint_limit if one is exceeded now (beyond its tolerance), else None.
+
+        tau: the torques (nu,) [N m] the controller demanded for the tick that led to d, before
+        clipping; None skips the torque check. Call once per control tick: the torque overrun
+        is timed in ticks of control_dt.
+        """
+        t = float(d.time)
+        if tau is not None:
+            demand = np.abs(tau[self._act])
+            over = demand > self.tau_limit
+            self._over_ticks = np.where(over, self._over_ticks + 1, 0)
+            self.max_tau = max(self.max_tau, float(demand.max()))
+            j = int(np.argmax(self._over_ticks))
+            n = int(self._over_ticks[j])
+            self.max_overrun_ticks = max(self.max_overrun_ticks, n)
+            if n * self.dt > self.torque_tol + 1e-9:
+                self.detail = (f"{self.joint_names[j]} demanded {tau[self._act][j]:.1f} N m, "
+                               f"beyond the {self.tau_limit:g} N m limit for {n * self.dt:.3f} s "
+                               f"at t={t:.2f} s")
+                return "torque_limit"
+        q = d.qpos[self._qadr]
+        excess = np.where(self._limited, np.maximum(self._lo - q, q - self._hi), -np.inf)
+        speed = np.abs(d.qvel[self._dadr])
+        j = int(np.argmax(excess))
+        self.max_range_excess = max(self.max_range_excess, float(excess[j]))
+        if excess[j] > self.range_tol:
+            self.detail = (f"{self.joint_names[j]} at {q[j]:.3f} rad, {excess[j]:.3f} rad past "
+                           f"its range [{self._lo[j]:.3f}, {self._hi[j]:.3f}] rad at t={t:.2f} s")
+            return "joint_limit"
+        j = int(np.argmax(speed))
+        self.max_speed = max(self.max_speed, float(speed[j]))
+        if speed[j] > self.speed_limit + self.speed_tol:
+            self.detail = (f"{self.joint_names[j]} at {d.qvel[self._dadr][j]:.1f} rad/s, beyond "
+                           f"the {self.speed_limit:g} rad/s speed limit at t={t:.2f} s")
+            return "joint_limit"
+        return None
+
+    def check(self, d: mujoco.MjData, com_x: float, tau: np.ndarray | None = None) -> str | None:
+        """A reason from REASONS if the trial is over, else None (see the class docstring).
+
+        tau: the controller's demanded torques of this tick, before clipping (check_limits).
+        """
+        reason = self.check_limits(d, tau)
+        if reason is not None:
+            return reason
+        # contacts with the terrain: count shank and knee touches, find falls and gaps
+        body_hit = gap_hit = None
+        shank_now = np.zeros(len(self._shank_ticks), dtype=bool)
+        knee_now = False
+        c = d.contact
+        for i in range(d.ncon):
+            g1, g2 = int(c.geom1[i]), int(c.geom2[i])
+            other = g2 if g1 == self.terrain else g1 if g2 == self.terrain else -1
+            if other < 0:
+                continue
+            leg = self.shanks.get(other, self.thighs.get(other))
+            if leg is not None and not knee_now:
+                knee = d.xpos[self._knee_body[leg]]
+                knee_now = float(np.linalg.norm(c.pos[i] - knee)) < self.knee_radius
+            if other in self.shanks:
+                leg = self.shanks[other]
+                if self.first_shank_contact is None:
+                    x, y, z = c.pos[i]
+                    self.first_shank_contact = (f"{self.robot.legs[leg]} shank at ({x:.2f}, "
+                                                f"{y:.2f}, {z:.2f}) m, t={d.time:.2f} s")
+                shank_now[leg] = True
+            elif other in self.body_geoms:
+                body_hit = body_hit if body_hit is not None else i
+            elif other in self.feet and gap_hit is None:
+                hole = self.hm.hole_below
+                if hole is not None and c.pos[i][2] < hole:
+                    gap_hit = i
+        self._shank_ticks = np.where(shank_now, self._shank_ticks + 1, 0)
+        self.shank_contact_ticks += int(shank_now.any())
+        self.knee_contact_ticks += int(knee_now)
+
         tb = self.robot.trunk_body
         if com_x >= self.hm.goal_x:
             self.detail = f"CoM passed the goal x={self.hm.goal_x:.2f} m"
@@ -67,25 +216,39 @@ class OutcomeMonitor:
         if max(abs(roll), abs(pitch)) > self.fall_angle:
             self.detail = f"roll {roll:.2f} rad, pitch {pitch:.2f} rad at x={base[0]:.2f} m"
             return "fell"
-        c = d.contact
-        for i in range(d.ncon):
-            g1, g2 = int(c.geom1[i]), int(c.geom2[i])
-            other = g2 if g1 == self.terrain else g1 if g2 == self.terrain else -1
-            if other < 0:
-                continue
-            if other in self.body_geoms:
-                name = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, other)
-                self.detail = f"{name} touched the ground at x={c.pos[i][0]:.2f} m"
-                return "fell"
-            hole = self.hm.hole_below
-            if other in self.feet and hole is not None and c.pos[i][2] < hole:
-                x, y, z = c.pos[i]
-                self.detail = f"{self.feet[other]} foot in a gap at ({x:.2f}, {y:.2f}, {z:.2f}) m"
-                return "stepped_in_gap"
+        if body_hit is not None:
+            g = int(c.geom1[body_hit]) if int(c.geom2[body_hit]) == self.terrain \
+                else int(c.geom2[body_hit])
+            name = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, g)
+            self.detail = f"{name} touched the ground at x={c.pos[body_hit][0]:.2f} m"
+            return "fell"
+        leg = int(np.argmax(self._shank_ticks))
+        if self._shank_ticks[leg] * self.dt > self.shank_tol + 1e-9:
+            self.detail = (f"{self.robot.legs[leg]} shank on the ground for "
+                           f"{self._shank_ticks[leg] * self.dt:.2f} s at t={d.time:.2f} s")
+            return "fell"
+        if gap_hit is not None:
+            g = int(c.geom1[gap_hit]) if int(c.geom2[gap_hit]) == self.terrain \
+                else int(c.geom2[gap_hit])
+            x, y, z = c.pos[gap_hit]
+            self.detail = f"{self.feet[g]} foot in a gap at ({x:.2f}, {y:.2f}, {z:.2f}) m"
+            return "stepped_in_gap"
         if d.time >= self.max_time:
             self.detail = f"{self.max_time:.0f} s without reaching the goal"
             return "timeout"
         return None
+
+    def summary(self) -> dict:
+        """The trial's limit and leg-contact numbers (trial.json fields)."""
+        return {
+            "max_demanded_torque_nm": self.max_tau,
+            "max_torque_overrun_s": self.max_overrun_ticks * self.dt,
+            "max_joint_range_excess_rad": self.max_range_excess,
+            "max_joint_speed_radps": self.max_speed,
+            "shank_contact_ticks": self.shank_contact_ticks,
+            "knee_contact_ticks": self.knee_contact_ticks,
+            "first_shank_contact": self.first_shank_contact,
+        }
 
     def foot_contacts(self, d: mujoco.MjData) -> dict[str, bool]:
         """Which feet touch the terrain now."""

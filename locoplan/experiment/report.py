@@ -20,7 +20,10 @@ from locoplan.experiment.store import SweepError
 from locoplan.outdir import check_out_dir, make_dirs
 
 Z95 = 1.959963984540054  # two-sided 95 % standard normal quantile
-FAILURES = ("fell", "stepped_in_gap", "timeout", "diverged", "error", "crashed", "wall_timeout")
+# Every unsuccessful outcome gets its column, seen or not: the trial's own reasons (all of
+# outcome.REASONS but reached_goal, in its order), then the sweep's statuses.
+FAILURES = ("fell", "stepped_in_gap", "torque_limit", "joint_limit", "timeout", "diverged",
+            "error", "crashed", "wall_timeout")
 # The paper's figures (reference/paper.md section 8): T-RO Table I, simulation, speed [cm/s].
 PAPER_SPEEDS_CMPS = (("stepping stones", 11.16, 6.29), ("pallet", 9.23, 6.92),
                      ("stairs", 12.79, 11.26), ("gap", 12.76, 9.00))

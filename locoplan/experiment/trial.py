@@ -48,6 +48,13 @@ def validate_config(cfg) -> None:
     Scenario(cfg)
 
 
+def controller_friction(cfg) -> float:
+    """The friction cones' mu: ``controller.friction``, or the terrain's ``sim.friction`` (the
+    simulator's) when that is null."""
+    mu = cfg.controller.friction
+    return float(cfg.sim.friction if mu is None else mu)
+
+
 def _percentile(xs: list[float], q: float) -> float:
     return float(np.percentile(xs, q)) if xs else float("nan")
 
@@ -58,10 +65,10 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     sc = scenario or Scenario(cfg)
     robot, hm, gait = sc.robot, sc.heightmap, sc.gait
     sim = Simulation(robot, hm, cfg.sim, sc.rng)
-    ctrl = WholeBodyController(robot, sim.m, cfg.controller)
-    monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim)
+    ctrl = WholeBodyController(robot, sim.m, cfg.controller, friction=controller_friction(cfg))
     dt = float(cfg.sim.dt)
     n_sub = max(1, round(1.0 / (float(cfg.controller.rate) * dt)))
+    monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim, cfg.scoring, control_dt=n_sub * dt)
     d = sim.d
     feet0 = {leg: d.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
     ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0,
@@ -155,7 +162,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                     # it had left the ground and hit something mid-swing: lift higher, retry
                     ex.step_reflex(sim.time, d.site_xpos[robot.leg_index[sw].site])
             log["contacts"].append([fc[leg] for leg in robot.legs])
-            reason = monitor.check(d, float(com[0]))
+            reason = monitor.check(d, float(com[0]), ctrl.demanded)
     except SimulationDiverged as exc:
         reason = "diverged"
         monitor.detail = exc.what
@@ -181,6 +188,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "foothold_error_mean_m": float(np.mean(foothold_err)) if foothold_err else float("nan"),
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
         "step_reflexes": ex.reflexes,
+        **monitor.summary(),
         "seed": int(cfg.seed),
     }
     if out_dir is not None:

@@ -117,9 +117,11 @@ def convert(urdf_path: str) -> str:
   <option timestep="0.001" integrator="implicitfast"/>
   <default>
     <joint damping="0.5" limited="true"/>
-    <geom contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" rgba="0.6 0.6 0.65 1"/>
+    <!-- No friction here: the scene gives the terrain geom the highest priority, so every
+         contact takes the terrain's friction (sim.friction, locoplan/terrain/scene.py). -->
+    <geom contype="0" conaffinity="1" condim="3" rgba="0.6 0.6 0.65 1"/>
     <default class="leg"><geom rgba="0.3 0.3 0.35 1"/></default>
-    <default class="foot"><geom rgba="0.1 0.1 0.1 1" priority="1" friction="1.0 0.005 0.0001"/></default>
+    <default class="foot"><geom rgba="0.1 0.1 0.1 1"/></default>
     <motor ctrllimited="true"/>
   </default>
   <worldbody>

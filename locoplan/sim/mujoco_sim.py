@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from locoplan.terrain.scene import add_terrain
+from locoplan.terrain.scene import DEFAULT_FRICTION, add_terrain
 
 
 class SimulationDiverged(RuntimeError):
@@ -33,11 +33,13 @@ WATCHED = np.array([int(w) for w in (
 )])
 
 
-def build_model(robot, heightmap, dt: float) -> mujoco.MjModel:
-    """Compile the robot's MJCF with the heightmap as an hfield, at time step dt [s]."""
+def build_model(robot, heightmap, dt: float,
+                friction: float = DEFAULT_FRICTION) -> mujoco.MjModel:
+    """Compile the robot's MJCF with the heightmap as an hfield, at time step dt [s]; every
+    contact with the terrain has sliding friction ``friction`` (sim.friction)."""
     spec = mujoco.MjSpec.from_file(str(robot.xml_path))
     spec.option.timestep = dt
-    add_terrain(spec, heightmap)
+    add_terrain(spec, heightmap, friction=friction)
     return spec.compile()
 
 
@@ -47,7 +49,7 @@ class Simulation:
     def __init__(self, robot, heightmap, sim_cfg, rng: np.random.Generator) -> None:
         self.robot = robot
         self.hm = heightmap
-        self.m = build_model(robot, heightmap, float(sim_cfg.dt))
+        self.m = build_model(robot, heightmap, float(sim_cfg.dt), float(sim_cfg.friction))
         self.d = mujoco.MjData(self.m)
         self._warn = np.zeros(len(WATCHED), dtype=int)
         self.reset(rng, float(sim_cfg.init_pos_noise), float(sim_cfg.init_rot_noise))

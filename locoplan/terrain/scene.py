@@ -22,7 +22,11 @@ MIN_ELEVATION_RANGE = 1e-6
 """[m] size[2] used for perfectly flat maps (MuJoCo needs a positive elevation scale)."""
 
 
-def add_terrain(spec: mujoco.MjSpec, hm: HeightMap, *, friction: float = 1.0,
+DEFAULT_FRICTION = 0.7
+"""The terrain's sliding friction coefficient mu by default (T-RO's 0.7, paper.md section 7)."""
+
+
+def add_terrain(spec: mujoco.MjSpec, hm: HeightMap, *, friction: float = DEFAULT_FRICTION,
                 base_thickness: float = 0.5, name: str = "terrain",
                 rgba: Sequence[float] = (0.55, 0.5, 0.45, 1.0)) -> None:
     """Add ``hm`` to ``spec`` as an hfield asset and a static geom named ``name``.
@@ -30,14 +34,17 @@ def add_terrain(spec: mujoco.MjSpec, hm: HeightMap, *, friction: float = 1.0,
     Args:
         spec: the scene being built (modified in place).
         hm: the ground; world heights of the hfield's vertices equal ``hm.z`` [m].
-        friction: sliding friction coefficient [-] (our choice 1.0; torsional and rolling
-            friction keep MuJoCo's defaults).
+        friction: sliding friction coefficient mu [-] of every contact with the terrain
+            (default 0.7, T-RO's; torsional and rolling friction keep MuJoCo's defaults).
         base_thickness: [m] solid slab below the lowest point, so nothing falls through.
         name: geom name (the hfield asset is ``name + "_hfield"``).
         rgba: geom colour.
 
     The geom has ``contype=1, conaffinity=0``: it collides with geoms whose conaffinity is 1
-    (the robot's), never with other static geoms.
+    (the robot's), never with other static geoms. Its priority is one above every geom already in
+    ``spec``: MuJoCo then takes a contact's friction (and condim) from the terrain alone, where
+    for equal priorities it would take the larger of the two geoms' frictions. So a contact's mu
+    is ``friction`` whatever the robot's geoms say.
     """
     z = hm.z
     ny, nx = z.shape
@@ -61,5 +68,6 @@ def add_terrain(spec: mujoco.MjSpec, hm: HeightMap, *, friction: float = 1.0,
     geom.pos = [hm.origin[0] + half_x, hm.origin[1] + half_y, z_lo]
     geom.contype = 1
     geom.conaffinity = 0
+    geom.priority = 1 + max((g.priority for g in spec.geoms if g is not geom), default=0)
     geom.friction = [friction, geom.friction[1], geom.friction[2]]
     geom.rgba = list(rgba)
