@@ -3,14 +3,15 @@
 # footholds first, by the cost map inside the 20 x 23.5 cm region along the commanded path, with
 # its own hand-set timing; then the CoM with the footholds and the timing fixed (accelerations,
 # w_y = 1.5 w_x, ZMP 6 cm inside the support polygon). Where W15 is silent: our choice, said so.
-# Nothing here is the coupled planner's own ingredient (no velocity, step, pendulum or reach term).
+# Nothing here is the coupled planner's own ingredient (no velocity, step, pendulum, region, reach or swing-speed term).
 name: decoupled
 horizon: 6               # phases planned ahead: one cycle, as the coupled planner (W15 replanned
-                         # at about 0.5 Hz for goals up to 5 m; a cycle is 2.6 s here)
+                         # at about 0.5 Hz for goals up to 5 m; a cycle is 2.4 s here)
 free_durations: false    # W15: timing fixed (hand-tuned per terrain)
 timing:                  # W15's own timing, inside the published ranges (T-RO: swing 0.5-0.7 s,
-  swing: 0.5             # four-leg stance 0.05-1.4 s): the fastest published swing and a stance
-  stance: 0.3            # as long as the coupled planner's nominal (our choice; one setting for
+  swing: 0.5             # four-leg stance 0.05-1.4 s): the fastest published swing, and a stance
+  stance: 0.2            # that makes the cycle 2.4 s, the coupled planner's nominal cycle, so both
+                         # take the same stride at the same command (our choice; one setting for
                          # every terrain: W15 tuned per terrain, we do not tune the baseline)
 energy_axes: [1.0, 1.5]  # W15: CoM accelerations with w_y = 1.5 w_x
 stability_margin: 0.06   # [m] W15: ZMP inside the support triangle shrunk by d = 6 cm
@@ -28,6 +29,9 @@ foothold_rule: neutral   # nominal footholds of the commanded body path: CoM + n
 lateral_from_path: true  # nominal footholds laterally from the commanded path (W15's body path)
 foothold_search_step: 0.02  # [m] grid of the foothold search (W15's 4 x 4 cm voxels; we search the
                             # 2 cm cost map as the coupled planner does: no disadvantage)
+swing_speed_max: 1.8     # [m/s] peak foot speed of a swing as control/swing.py executes it (our
+                         # choice: a 1.9 m/s swing drove a KFE to 13 rad/s, past HyQ's 12 rad/s; the
+                         # nominal 0.36 m step of 0.45 s peaks at 1.5 m/s)
 pendulum_length: [0.48, 0.64]  # [m] unused (weight 0)
 terrain_threshold: 0.8   # cost-map value above which the quadratic penalty applies (authors)
 terrain_gain: 4.0        # gain of that quadratic penalty (as the coupled planner)
@@ -45,7 +49,9 @@ weights:                 # the CoM stage's objective
   holes: 0.0             # footholds are fixed: a constant
   stability: 10000.0     # ZMP in the shrunk polygon: W15's hard constraint as a stiff soft one
   pendulum: 0.0          # the coupled planner's preview-model term: not W15's
-  reach: 0.0             # footholds are fixed
+  region: 0.0            # footholds are fixed
+  reach: 0.0             # the coupled planner's kinematic term: not W15's
+  swing_speed: 0.0       # footholds and timing are fixed before the CoM stage: a constant
   capture: 1000.0        # terminal DCM inside the final support polygon (W15 planned to rest at
                          # the goal; our receding horizon ends where it could stop)
   box: 10.0              # per scaled unit a CMA-ES sample lies outside its [0, 10] box

@@ -25,6 +25,9 @@ foothold_rule: neutral   # where a swing foot lands before its shift df: 'neutra
 lateral_from_path: true  # footholds' lateral position from the commanded path, not the swaying
                          # CoM (our choice, as the nominal planner)
 foothold_search_step: 0.02  # [m] grid of the initial foothold search over the cost map (T-RO's 2 cm grid)
+swing_speed_max: 1.8     # [m/s] peak foot speed of a swing as control/swing.py executes it (our
+                         # choice: a 1.9 m/s swing drove a KFE to 13 rad/s, past HyQ's 12 rad/s; the
+                         # nominal 0.36 m step of 0.45 s peaks at 1.5 m/s)
 pendulum_length: [0.48, 0.64]  # [m] bounds on |x - p| (preview-model consistency; our choice)
 terrain_threshold: 0.8   # cost-map value above which the quadratic penalty applies (authors)
 terrain_gain: 4.0        # gain of that quadratic penalty (not published; our choice)
@@ -44,7 +47,9 @@ weights:                 # ICRA 2017's weights are not published: our choice unl
   holes: 10000.0         # ours: per planned foothold in a hole (a trial-ending failure)
   stability: 10000.0     # soft constraint, per metre of violation (authors' 10 000)
   pendulum: 10000.0      # soft constraint, per metre of violation (authors' 10 000)
-  reach: 0.0             # footholds are fixed: their reach is not the CoM stage's to change
+  region: 0.0            # footholds are fixed
+  reach: 0.0             # the coupled planner's kinematic term (not in the first baseline)
+  swing_speed: 0.0       # footholds and timing are fixed before the CoM stage: a constant
   capture: 1000.0        # ours: terminal DCM inside the final support polygon
   box: 10.0              # ours: per scaled unit a CMA-ES sample lies outside its [0, 10] box
 cma:                     # paper: population 450-1850, sigma0 0.5-0.85, no cap: far too slow online

@@ -6,6 +6,9 @@ legs: [lf, rf, lh, rh]   # leg prefixes: joints <leg>_haa_joint, <leg>_hfe_joint
 foot_site: "{leg}_foot"  # site (and geom) at each foot centre
 foot_radius: 0.02175     # [m]
 torque_limit: 150.0      # [N m] per joint
+leg_reach: 0.63          # [m] HFE joint to foot centre the planner lets a leg stretch to (our
+                         # choice: 0.51 m standing, KFE 1.5 rad; 0.63 m is KFE 0.87 rad, its stop
+                         # 0.35 rad is 0.685 m: margin for the trunk's pitch and tracking errors)
 # Nominal posture (paper.md section 9): [rad]
 nominal_q:
   lf: [-0.2, 0.75, -1.5]

@@ -106,11 +106,24 @@ def capture(dcm_margin: NDArray, margin: float) -> NDArray:
     return np.maximum(margin - dcm_margin, 0.0)
 
 
-def reach(excess: NDArray) -> NDArray:
+def region(excess: NDArray) -> NDArray:
     """Soft constraint (ours): summed distance [m] (P, S) -> (P,) of the footholds outside the
     foothold region around the foothold rule point of the CoM each candidate plans: the leg's
     reach, and the convex support polygon the region keeps (paper.md section 3)."""
     return excess.sum(axis=1)
+
+
+def reach(distance: NDArray, reach_max: float) -> NDArray:
+    """Soft constraint (ours): summed excess [m] (P, H, 2, 4) -> (P,) of the hip-to-foot
+    distances of the feet on the ground, at both ends of each phase, over the leg's reach: a
+    leg stretched further hits its knee stop."""
+    return np.maximum(distance - reach_max, 0.0).reshape(len(distance), -1).sum(axis=1)
+
+
+def swing_speed(speed: NDArray, v_max: float) -> NDArray:
+    """Soft constraint (ours): summed excess [m/s] (P, S) -> (P,) of each swing's peak foot
+    speed over v_max: a long step needs a long swing, or the joints pass their speed limit."""
+    return np.maximum(speed - v_max, 0.0).sum(axis=1)
 
 
 def box(excess: NDArray) -> NDArray:

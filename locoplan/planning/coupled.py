@@ -31,7 +31,7 @@ FOOTHOLD_FRAMES = ("reference", "com")
 """planner.foothold_frame: what the foothold shifts df are relative to. 'com': each candidate's
 own rule point (paper.md section 3: a change of timing or CoP moves every later foothold);
 'reference': the rule points of the initial guess's CoM, fixed for the replan, the candidate's
-own rule point bounding the foothold softly (cost term 'reach')."""
+own rule point bounding the foothold softly (cost term 'region')."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +74,7 @@ class CoupledPlanner:
         self.terrain_gain = float(pc.terrain_gain)
         self.settings = CMASettings.from_config(pc.cma)
         self.search_step = float(pc.foothold_search_step)
+        self.swing_speed_max = float(pc.swing_speed_max)
         self.sigma_groups = {k: float(v) for k, v in pc.cma.sigma_groups.items()}
         self.warm_start = bool(pc.warm_start)
         self.free_start_cop = bool(pc.free_start_cop)
@@ -112,7 +113,9 @@ class CoupledPlanner:
             "stability": costs.stability(traj.cop_margin, self.margin),
             "pendulum": costs.pendulum(traj.pend_length, *self.pendulum),
             "capture": costs.capture(traj.dcm_margin, self.margin),
-            "reach": costs.reach(traj.reach),
+            "region": costs.region(traj.region),
+            "reach": costs.reach(traj.reach, self.model.leg_reach),
+            "swing_speed": costs.swing_speed(traj.swing_speed, self.swing_speed_max),
         }
 
     def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
@@ -128,10 +131,14 @@ class CoupledPlanner:
         nan2 = np.full((H, 2), np.nan)
         g = self.gait
         v_des = R[:, 0] * g.velocity
-        params = np.zeros(16)
-        params[:15] = [model.h_nom, g.velocity, v_des[0], v_des[1], self.terrain_threshold,
+        params = np.zeros(19)
+        params[:16] = [model.h_nom, g.velocity, v_des[0], v_des[1], self.terrain_threshold,
                        self.terrain_gain, self.margin, self.pendulum[0], self.pendulum[1],
-                       g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes]
+                       g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes,
+                       self.swing_speed_max]
+        params[16] = g.step_height
+        params[17] = model.leg_reach
+        params[18] = model.hfe_offset
         hole = np.nan if hm.hole_below is None else float(hm.hole_below)
         i64 = np.int64
         return kernel.KernelProblem(
@@ -154,6 +161,7 @@ class CoupledPlanner:
             cost=np.ascontiguousarray(self.cm.total, float),
             grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
                            hole, 0.0]),
+            hips=np.ascontiguousarray(model.hips_rel),
             params=params,
             weights=np.array([self.weights.get(k, 0.0) for k in kernel.TERMS]),
             flags=np.array([pb.xi_ref is not None, pb.fixed_footholds is not None,

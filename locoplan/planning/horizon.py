@@ -36,9 +36,12 @@ class Trajectory:
     height (P, H) [m] pendulum length used; energy (P, H) [m^2/s^3]; travel (P, H) [m] CoM
     displacement along the heading at each phase end; footholds (P, S, 3) [m] of the S swing
     phases; cop_margin (P, H, K) [m]; pend_length (P, H, 2) [m]; dcm_margin (P,) [m];
-    feet (P, H, 4, 3) [m]: the feet (CCW order) at each phase start; reach (P, S) [m]: how far
+    feet (P, H, 4, 3) [m]: the feet (CCW order) at each phase start; region (P, S) [m]: how far
     each foothold lies outside the foothold region centred on the candidate's own foothold rule
-    point (0 inside; the leg's reach from the CoM the candidate plans).
+    point (0 inside); reach (P, H, 2, 4) [m]: each leg's stretch (:func:`leg_stretch`) at the start
+    and the end of each phase (the trunk at the CoM, level, at the nominal height above the
+    phase's support plane); swing_speed (P, S) [m/s]:
+    the peak foot speed of each swing (:func:`swing_peak_speed`).
     """
 
     T: NDArray
@@ -57,7 +60,9 @@ class Trajectory:
     pend_length: NDArray
     dcm_margin: NDArray
     feet: NDArray
+    region: NDArray
     reach: NDArray
+    swing_speed: NDArray
 
 
 def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:
@@ -95,6 +100,40 @@ def phase_end(x0: NDArray, v0: NDArray, p0: NDArray, dp: NDArray, T: NDArray, w:
     return b1 * e + b2 * ei + p0 + dp, w_ * (b1 * e - b2 * ei) + dp / T_
 
 
+SWING_SAMPLES = np.linspace(0.0, 1.0, 17)
+"""Normalized times at which :func:`swing_peak_speed` samples a swing's speed."""
+
+
+def _dquintic(s: NDArray) -> NDArray:
+    """Derivative in s of the rest-to-rest quintic (control/swing.py), s in [0, 1]."""
+    return 30.0 * s * s * (1.0 - s) ** 2
+
+
+def swing_peak_speed(lift: NDArray, land: NDArray, T: NDArray, step_height: float) -> NDArray:
+    """Peak foot speed [m/s] of the executed swing (control/swing.py) from lift (..., 3) to land
+    (..., 3) [m] in T (...) [s]: x/y one quintic over T, z a quintic up to the apex (step_height
+    above the higher end; the ground between is not looked at here) and one down, each over T/2;
+    the speed is sampled at SWING_SAMPLES."""
+    apex = np.maximum(lift[..., 2], land[..., 2]) + step_height
+    up, down = apex - lift[..., 2], apex - land[..., 2]
+    dxy = np.sqrt(((land[..., :2] - lift[..., :2]) ** 2).sum(-1))
+    s = SWING_SAMPLES
+    first = s < 0.5
+    dz = np.where(first, up[..., None], down[..., None])
+    vz = 2.0 * dz * _dquintic(np.where(first, 2 * s, 2 * s - 1))
+    vh = dxy[..., None] * _dquintic(s)
+    return np.sqrt(vh * vh + vz * vz).max(axis=-1) / T
+
+
+def leg_stretch(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float) -> NDArray:
+    """Distance [m] from the HFE joint to the foot centre of legs whose foot lies at rel_xy
+    (..., 2) (heading frame: along, across) and rel_z (...) [m] from the hip (HAA axis, along
+    the trunk): the HAA turns the leg's plane about that axis, the HFE sits hfe_offset [m] from
+    it in that plane, and the knee's stretch is set by what remains."""
+    r = np.maximum(np.sqrt(rel_xy[..., 1] ** 2 + rel_z**2) - hfe_offset, 0.0)
+    return np.sqrt(rel_xy[..., 0] ** 2 + r**2)
+
+
 def neutral_lead(speed: NDArray, stance_time: NDArray) -> NDArray:
     """Foothold lead [m] ahead of the hip at touch-down so that the hip passes over the foot
     halfway through its stance (Raibert's neutral point): speed [m/s] of the CoM along the
@@ -113,7 +152,7 @@ class HorizonModel:
     symmetrically about its hip; ``"paper"``, no stance-travel term (paper.md section 3
     literally); lateral_from_path: place footholds laterally from the commanded path instead
     of the swaying CoM; samples: K CoP samples per phase for the stability term; region: (x, y)
-    foothold region [m] around the rule point (the 'reach' term); energy_axes: weights of the x
+    foothold region [m] around the rule point (the 'region' term); energy_axes: weights of the x
     and y CoM accelerations in the energy term.
     """
 
@@ -124,6 +163,14 @@ class HorizonModel:
         self.hm = heightmap
         self.energy_axes = np.array(energy_axes, float)
         self.half_region = np.array(region, float) / 2
+        # Hips relative to the CoM (x, y) and to the ground under the CoM less the foot radius
+        # (z): a foot's contact point p is reach = |hips_rel + (com, ground) - p| from its hip.
+        off = np.asarray(robot.com_offset, float)
+        self.hips_rel = np.array([[*(robot.hips[leg][:2] - off[:2]),
+                                   robot.base_height + robot.hips[leg][2] - robot.foot_radius]
+                                  for leg in CCW])
+        self.leg_reach = float(robot.leg_reach)
+        self.hfe_offset = float(robot.hfe_offset)
         self.gait = gait
         self.h_nom = float(robot.com_height)
         self.neutral = foothold_rule == "neutral"
@@ -152,7 +199,7 @@ class HorizonModel:
         used instead of CoM + offset + df for the swing phases (rows of stance phases unused).
         anchors (H, 2) [m]: world points the foothold shifts df are relative to (one per swing,
         the same for every candidate), instead of each candidate's own rule point; the rule
-        point then only bounds the foothold through ``Trajectory.reach``.
+        point then only bounds the foothold through ``Trajectory.region``.
 
         xi_ref (H, 2) [m]: if given, the CoP entries of u are not the shifts dp but offsets of
         the DCM (xi = x + x'/w) at each phase end from xi_ref; the linear CoP shift that
@@ -177,13 +224,17 @@ class HorizonModel:
         p[:, 1:] = p[:, :1] + np.cumsum(dp, axis=1)
         slope = np.empty((P, H, 2))
         w = np.empty((P, H))
-        reach = np.zeros((P, H))
+        region = np.zeros((P, H))
+        reach = np.zeros((P, H, 2, 4))
+        swing_speed = np.zeros((P, H))
         if self.neutral:  # time each leg stays in stance after its touch-down (P, H) [s]
             stance_time = T.mean(axis=1, keepdims=True) * self.gait.n_phases - T
         for j, leg in enumerate(layout.swing_leg):
             fj = feet[:, j]
             feet[:, j + 1] = fj
-            a, b = batch_plane(fj[:, self.support[leg]])
+            sup = fj[:, self.support[leg]]
+            a, b = batch_plane(sup)
+            plane_c = sup.mean(axis=1)  # (P, 3): a point of the support plane
             slope[:, j, 0], slope[:, j, 1] = a, b
             dx = x[:, j] - p[:, j]
             h = self.h_nom + a * dx[:, 0] + b * dx[:, 1]
@@ -212,9 +263,17 @@ class HorizonModel:
                 else:
                     xy = rule + df[:, j] @ R.T
                 rel = np.abs((xy - rule) @ R)  # heading frame
-                reach[:, j] = np.sqrt((np.maximum(rel - self.half_region, 0.0) ** 2).sum(-1))
+                region[:, j] = np.sqrt((np.maximum(rel - self.half_region, 0.0) ** 2).sum(-1))
                 feet[:, j + 1, i, :2] = xy
                 feet[:, j + 1, i, 2] = self.hm.height(xy[:, 0], xy[:, 1])
+                swing_speed[:, j] = swing_peak_speed(feet[:, j, i], feet[:, j + 1, i], T[:, j],
+                                                     self.gait.step_height)
+            for end, (cj, fk) in enumerate(((x[:, j], fj), (x[:, j + 1], feet[:, j + 1]))):
+                ground = plane_c[:, 2] + a * (cj[:, 0] - plane_c[:, 0]) + b * (cj[:, 1] - plane_c[:, 1])
+                hxy = cj[:, None, :] + self.hips_rel[None, :, :2] @ R.T
+                hz = ground[:, None] + self.hips_rel[None, :, 2]
+                reach[:, j, end] = leg_stretch((fk[..., :2] - hxy) @ R, fk[..., 2] - hz,
+                                               self.hfe_offset)
         # Everything below is batched over all phases at once.
         x0, p0 = x[:, :-1], p[:, :-1]
         energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w, self.energy_axes)
@@ -239,7 +298,7 @@ class HorizonModel:
             com_end=x[:, 1:], vel_end=v[:, 1:], height=h, energy=energy,
             travel=(x[:, 1:] - x[:, :1]) @ heading, footholds=fh, cop_margin=cop_margin,
             pend_length=pend, dcm_margin=dcm_margin, feet=feet[:, :-1],
-            reach=reach[:, swings],
+            region=region[:, swings], reach=reach, swing_speed=swing_speed[:, swings],
         )
 
 

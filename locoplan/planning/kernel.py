@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 GRAVITY = 9.81  # [m/s^2], as planning/cart_table.py
 
 TERMS = ("step_duration", "step_length", "velocity", "energy", "terrain", "holes", "stability",
-         "pendulum", "capture", "reach", "box")
+         "pendulum", "capture", "region", "reach", "swing_speed", "box")
 """Order of the terms in the kernel's (P, len(TERMS)) output."""
 
 
@@ -54,14 +54,35 @@ class KernelProblem:
     z: NDArray           # (ny, nx) [m] height map
     cost: NDArray        # (ny, nx) cost map
     grid: NDArray        # (7,): x0, y0, res, x_max, y_max, hole_below (nan: none), unused
-    params: NDArray      # (16,) scalars, see _P_* below
+    hips: NDArray        # (4, 3) [m] hips relative to the CoM / the ground less the foot radius
+    params: NDArray      # (19,) scalars, see _P_* below
     weights: NDArray     # (len(TERMS),)
     flags: NDArray       # (5,) int64: use_xi, use_fixed, use_anchors, neutral, lateral_from_path
 
 
 # indices into params
 _P_HNOM, _P_VCMD, _P_VDX, _P_VDY, _P_THR, _P_GAIN, _P_MARGIN, _P_PMIN, _P_PMAX = range(9)
-_P_NPH, _P_LATREF, _P_HX, _P_HY, _P_EWX, _P_EWY = 9, 10, 11, 12, 13, 14
+_P_NPH, _P_LATREF, _P_HX, _P_HY, _P_EWX, _P_EWY, _P_VSW, _P_STEP = 9, 10, 11, 12, 13, 14, 15, 16
+_P_REACH, _P_HFE = 17, 18
+_NS = 17  # swing speed samples, as horizon.SWING_SAMPLES
+
+
+@njit(cache=True, inline="always")
+def _reach_excess(feet, hips, R, cx, cy, mx, my, mz, sa, sb, reach_max, hfe):
+    """Summed excess over reach_max [m] of the four legs' stretch (horizon.leg_stretch)."""
+    ground = mz + sa * (cx - mx) + sb * (cy - my)
+    e = 0.0
+    for f in range(4):
+        hx = cx + R[0, 0] * hips[f, 0] + R[0, 1] * hips[f, 1]
+        hy = cy + R[1, 0] * hips[f, 0] + R[1, 1] * hips[f, 1]
+        dx, dy, dz = feet[f, 0] - hx, feet[f, 1] - hy, feet[f, 2] - (ground + hips[f, 2])
+        u = dx * R[0, 0] + dy * R[1, 0]
+        w = dx * R[0, 1] + dy * R[1, 1]
+        r = max(math.sqrt(w * w + dz * dz) - hfe, 0.0)
+        d = math.sqrt(u * u + r * r)
+        if d > reach_max:
+            e += d - reach_max
+    return e
 
 
 @njit(cache=True, inline="always")
@@ -95,7 +116,7 @@ def _edge_distance(feet, e, px, py):
 @njit(cache=True)
 def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support, t_nom, com,
                vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, cmap, grid,
-               params, weights, flags, out):
+               hips, params, weights, flags, out):
     P = U.shape[0]
     H = t_idx.shape[0]
     K = samples.shape[0]
@@ -107,6 +128,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
     pmin, pmax, nph, lat_ref = params[_P_PMIN], params[_P_PMAX], params[_P_NPH], params[_P_LATREF]
     hx, hy = params[_P_HX], params[_P_HY]
     ewx, ewy = params[_P_EWX], params[_P_EWY]
+    v_swing, step_h, reach_max = params[_P_VSW], params[_P_STEP], params[_P_REACH]
+    hfe = params[_P_HFE]
     use_xi, use_fixed, use_anchors = flags[0] == 1, flags[1] == 1, flags[2] == 1
     neutral, lat_path = flags[3] == 1, flags[4] == 1
     hdx, hdy = R[0, 0], R[1, 0]  # heading
@@ -133,7 +156,9 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         e_holes = 0.0
         e_stab = 0.0
         e_pend = 0.0
+        e_region = 0.0
         e_reach = 0.0
+        e_swing = 0.0
         sum_travel = 0.0
         sum_t = 0.0
         t_acc = 0.0
@@ -168,6 +193,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             det = sxx * syy - sxy * sxy + 1e-12
             sa = (syy * sxz - sxy * syz) / det
             sb = (sxx * syz - sxy * sxz) / det
+            e_reach += _reach_excess(feet, hips, R, x, y, mx, my, mz, sa, sb, reach_max, hfe)
             dx0, dy0 = x - px, y - py
             h0 = h_nom + sa * dx0 + sb * dy0
             hc = min(max(h0, 0.5 * h_nom), 1.5 * h_nom)
@@ -239,7 +265,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 qx = abs((fx - rx) * R[0, 0] + (fy - ry) * R[1, 0])
                 qy = abs((fx - rx) * R[0, 1] + (fy - ry) * R[1, 1])
                 ox, oy = max(qx - hx, 0.0), max(qy - hy, 0.0)
-                e_reach += math.sqrt(ox * ox + oy * oy)
+                e_region += math.sqrt(ox * ox + oy * oy)
                 fz = _bilinear(z, x0g, y0g, res, fx, fy)
                 hole = (has_hole and fz < hole_below) or not (
                     x0g - 1e-9 <= fx <= xmax + 1e-9 and y0g - 1e-9 <= fy <= ymax + 1e-9)
@@ -248,7 +274,24 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 e_terrain += tc + gain * over * over
                 if hole:
                     e_holes += 1.0
+                apex = max(feet[i, 2], fz) + step_h
+                up, down = apex - feet[i, 2], apex - fz
+                dxy = math.sqrt((fx - feet[i, 0]) ** 2 + (fy - feet[i, 1]) ** 2)
+                vpk = 0.0
+                for k in range(_NS):
+                    sk = k / (_NS - 1.0)
+                    if sk < 0.5:
+                        s2, dz = 2 * sk, up
+                    else:
+                        s2, dz = 2 * sk - 1, down
+                    vh = dxy * 30.0 * sk * sk * (1 - sk) ** 2
+                    vz = 2.0 * dz * 30.0 * s2 * s2 * (1 - s2) ** 2
+                    vpk = max(vpk, math.sqrt(vh * vh + vz * vz))
+                vpk /= Tj
+                if vpk > v_swing:
+                    e_swing += vpk - v_swing
                 feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
+            e_reach += _reach_excess(feet, hips, R, xe, ye, mx, my, mz, sa, sb, reach_max, hfe)
             t_acc += Tj
             sum_t += t_acc - t_nom[j]
             sum_travel += ((xe - com[0]) * hdx + (ye - com[1]) * hdy) - v_cmd * t_nom[j]
@@ -274,8 +317,10 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         out[c, 6] = e_stab
         out[c, 7] = e_pend
         out[c, 8] = max(margin - best, 0.0)
-        out[c, 9] = e_reach
-        out[c, 10] = excess[c]
+        out[c, 9] = e_region
+        out[c, 10] = e_reach
+        out[c, 11] = e_swing
+        out[c, 12] = excess[c]
 
 
 def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, NDArray]:
@@ -286,5 +331,5 @@ def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, 
     _objective(U, np.ascontiguousarray(excess, dtype=np.float64), kp.t_idx, kp.dp_idx,
                kp.df_idx, kp.cop0_idx, kp.swing, kp.edges, kp.support, kp.t_nom, kp.com,
                kp.vel, kp.cop, kp.feet, kp.R, kp.offsets, kp.xi_ref, kp.fixed, kp.anchors,
-               kp.samples, kp.z, kp.cost, kp.grid, kp.params, kp.weights, kp.flags, out)
+               kp.samples, kp.z, kp.cost, kp.grid, kp.hips, kp.params, kp.weights, kp.flags, out)
     return out @ kp.weights, out

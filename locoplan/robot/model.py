@@ -37,7 +37,10 @@ class RobotModel:
     nominal_feet: leg -> (3,) foot centre in the base (trunk) frame [m] at the nominal posture;
     base_height [m]: trunk origin above the ground (foot soles) when standing nominally;
     com_offset (3,) [m]: whole-body CoM in the base frame at the nominal posture;
-    mass [kg]; inertia (3, 3) [kg m^2]: centroidal inertia at the nominal posture (Pinocchio).
+    mass [kg]; inertia (3, 3) [kg m^2]: centroidal inertia at the nominal posture (Pinocchio);
+    hips: leg -> (3,) hip (HAA axis) in the base frame [m]; hfe_offset [m]: HAA axis to HFE
+    joint; leg_reach [m]: the HFE-to-foot-centre distance the planner lets a leg stretch to
+    (robot config).
     """
 
     name: str
@@ -53,6 +56,9 @@ class RobotModel:
     mass: float
     inertia: NDArray
     torque_limit: float
+    hips: dict[str, NDArray]
+    hfe_offset: float
+    leg_reach: float
 
     @property
     def com_height(self) -> float:
@@ -131,6 +137,11 @@ def load_robot(cfg) -> RobotModel:
     mujoco.mj_kinematics(m, d)
     mujoco.mj_comPos(m, d)
     feet = {leg: d.site_xpos[idx[leg].site].copy() for leg in legs}
+    hips = {leg: d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT,
+                                              f"{leg}_haa_joint")].copy() for leg in legs}
+    hfe = [d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")]
+           for leg in legs]
+    hfe_offset = float(np.mean([np.linalg.norm(h - hips[leg]) for h, leg in zip(hfe, legs)]))
     foot_r = float(cfg.foot_radius)
     base_height = float(-np.mean([f[2] for f in feet.values()]) + foot_r)
     com = d.subtree_com[trunk].copy()
@@ -154,6 +165,9 @@ def load_robot(cfg) -> RobotModel:
         mass=float(m.body_mass.sum()),
         inertia=inertia,
         torque_limit=float(cfg.torque_limit),
+        hips=hips,
+        hfe_offset=hfe_offset,
+        leg_reach=float(cfg.leg_reach),
     )
     return model
 

@@ -1,0 +1,48 @@
+"""The planner's kinematic terms against independent references: the leg stretch against MuJoCo's
+forward kinematics of HyQ, the swing's peak speed against the executed swing trajectory."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from locoplan.config import compose_config
+from locoplan.control.swing import swing_reference
+from locoplan.planning.horizon import leg_stretch, swing_peak_speed
+from locoplan.robot.model import load_robot
+
+
+def test_leg_stretch_is_the_hfe_to_foot_distance_of_mujoco_kinematics():
+    robot = load_robot(compose_config([]).robot)
+    m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(0)
+    for leg in robot.legs:
+        haa = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_haa_joint")
+        hfe = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")
+        qadr = robot.leg_index[leg].qpos
+        for _ in range(20):
+            d.qpos[:] = m.qpos0
+            d.qpos[3:7] = [1, 0, 0, 0]
+            lo, hi = m.jnt_range[[haa, hfe, hfe + 1]].T
+            d.qpos[qadr] = rng.uniform(lo, hi)
+            mujoco.mj_kinematics(m, d)
+            foot = d.site_xpos[robot.leg_index[leg].site]
+            rel = foot - d.xanchor[haa]  # trunk frame = world frame here (identity base)
+            expected = np.linalg.norm(foot - d.xanchor[hfe])
+            got = leg_stretch(rel[None, :2], rel[None, 2], robot.hfe_offset)[0]
+            assert abs(got - expected) < 1e-6  # [m]
+
+
+def test_swing_peak_speed_matches_the_executed_swing():
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        lift = np.array([0.0, 0.0, rng.uniform(-0.1, 0.1)])
+        land = np.array([rng.uniform(0.05, 0.6), rng.uniform(-0.1, 0.1), rng.uniform(-0.15, 0.15)])
+        T, step = rng.uniform(0.3, 0.9), 0.1
+        apex = max(lift[2], land[2]) + step
+        ts = np.linspace(0.0, T, 4001)
+        v = np.array([np.linalg.norm(swing_reference(lift, land, apex, T, t)[1]) for t in ts])
+        got = float(swing_peak_speed(lift, land, np.array(T), step))
+        assert got <= v.max() * (1 + 1e-9)  # the samples are points of the real curve
+        assert got >= 0.97 * v.max()  # and 17 of them find its peak within 3 %
