@@ -25,7 +25,10 @@ def test_leg_stretch_is_the_hfe_to_foot_distance_of_mujoco_kinematics():
             d.qpos[:] = m.qpos0
             d.qpos[3:7] = [1, 0, 0, 0]
             lo, hi = m.jnt_range[[haa, hfe, hfe + 1]].T
-            d.qpos[qadr] = rng.uniform(lo, hi)
+            # the walking workspace (legs pointing down, the foot further from the HAA axis
+            # than the HFE joint): within 0.6 rad of the nominal posture, inside the ranges
+            q0 = robot.nominal_q[leg]
+            d.qpos[qadr] = np.clip(q0 + rng.uniform(-0.6, 0.6, 3), lo, hi)
             mujoco.mj_kinematics(m, d)
             foot = d.site_xpos[robot.leg_index[leg].site]
             rel = foot - d.xanchor[haa]  # trunk frame = world frame here (identity base)

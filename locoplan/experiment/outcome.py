@@ -158,7 +158,8 @@ class OutcomeMonitor:
         self.max_speed = max(self.max_speed, float(speed[j]))
         if speed[j] > self.speed_limit + self.speed_tol:
             self.detail = (f"{self.joint_names[j]} at {d.qvel[self._dadr][j]:.1f} rad/s, beyond "
-                           f"the {self.speed_limit:g} rad/s speed limit at t={t:.2f} s")
+                           f"the {self.speed_limit:g} rad/s speed limit (+{self.speed_tol:g} "
+                           f"tolerated) at t={t:.2f} s")
             return "joint_limit"
         return None
 

@@ -129,7 +129,8 @@ def leg_stretch(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float) -> NDArray:
     """Distance [m] from the HFE joint to the foot centre of legs whose foot lies at rel_xy
     (..., 2) (heading frame: along, across) and rel_z (...) [m] from the hip (HAA axis, along
     the trunk): the HAA turns the leg's plane about that axis, the HFE sits hfe_offset [m] from
-    it in that plane, and the knee's stretch is set by what remains."""
+    it in that plane, and the knee's stretch is set by what remains. Exact while the foot lies
+    further from the HAA axis than the HFE joint (a leg pointing down)."""
     r = np.maximum(np.sqrt(rel_xy[..., 1] ** 2 + rel_z**2) - hfe_offset, 0.0)
     return np.sqrt(rel_xy[..., 0] ** 2 + r**2)
 
