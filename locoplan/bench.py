@@ -1,7 +1,9 @@
 """``locoplan bench``: replan time of each planner, and the cost reached against evaluations.
 
-Replan time: a kinematic rollout (plan-only mode) over the default stepping stones, every
-replan timed (median and 95th percentile [ms]). Cost against evaluations: from states of that
+Replan time: a kinematic rollout (plan-only mode) over the default scenario (the authors'
+stepping-stone field), every replan timed (median and 95th percentile [ms]). Objective
+throughput: candidate evaluations a second of the compiled objective (planning/kernel.py) at the
+shipped population size, and of its numpy reference. Cost against evaluations: from states of that
 rollout, CMA-ES with a large budget, the best cost found after a given number of evaluations
 (mean over the states). Warm start: the coupled planner with ``planner.warm_start=true``.
 Set OPENBLAS_NUM_THREADS=1 to measure one core (BLAS threads slow cma's small eigen-solves).
@@ -10,6 +12,7 @@ Set OPENBLAS_NUM_THREADS=1 to measure one core (BLAS threads slow cma's small ei
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -17,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from locoplan.config import compose_config
+from locoplan.planning import kernel
 from locoplan.planning.optimizer import minimize
 from locoplan.planning.rollout import build, edge_clearance, rollout_plans
 
@@ -55,9 +59,11 @@ def _cost_vs_evaluations(overrides: list[str], plans: list, n_states: int = 6) -
         state = replace(plans[k - 1].next_state(), lateral_ref=float(cfg.terrain.start[1]))
         pb = planner.problem(state)
 
-        def objective(z, pb=pb):
+        kp = planner.kernel_problem(pb)
+
+        def objective(z, pb=pb, kp=kp):
             u, excess = pb.layout.unscale(z, pb.u0)
-            return planner.evaluate(u, pb, excess)[0]
+            return kernel.objective(u, excess, kp)[0]
 
         res = minimize(objective, pb.layout.scale(pb.u0), settings, 0, planner.stds(pb.layout))
         ev = np.array([h[0] for h in res.history])
@@ -66,7 +72,35 @@ def _cost_vs_evaluations(overrides: list[str], plans: list, n_states: int = 6) -
     return {c: float(v) for c, v in zip(CHECKPOINTS, np.mean(curves, axis=0))}
 
 
-def bench_planners(out_dir: str | Path | None = None, terrain: str = "stepping_stones",
+def objective_throughput(overrides: list[str], plans: list, seconds: float = 1.0
+                         ) -> dict[str, float]:
+    """Candidate evaluations a second [1/s] of the compiled objective and of the numpy
+    reference, one population of the shipped size at a time, from a mid-course state (CPU
+    time of this process, so a loaded machine does not change it much)."""
+    cfg = compose_config(overrides)
+    _, _, _, planner, _, _ = build(cfg)
+    planner.free_start_cop = False
+    state = replace(plans[len(plans) // 2 - 1].next_state(),
+                    lateral_ref=float(cfg.terrain.start[1]))
+    pb = planner.problem(state)
+    kp = planner.kernel_problem(pb)
+    P = planner.settings.popsize
+    rng = np.random.default_rng(0)
+    z = pb.layout.scale(pb.u0) + rng.normal(0.0, 1.0, (P, pb.layout.n_free))
+    u, excess = pb.layout.unscale(z, pb.u0)
+    out = {}
+    for name, f in (("compiled", lambda: kernel.objective(u, excess, kp)),
+                    ("numpy", lambda: planner.evaluate(u, pb, excess))):
+        f()
+        n, t0 = 0, time.process_time()
+        while time.process_time() - t0 < seconds:
+            f()
+            n += 1
+        out[name] = n * P / (time.process_time() - t0)
+    return out
+
+
+def bench_planners(out_dir: str | Path | None = None, terrain: str = "paper_stones",
                    seed: int = 0) -> dict[str, Any]:
     """Run the benchmark, print a table, write bench.json into out_dir (if given)."""
     runs = {
@@ -80,6 +114,10 @@ def bench_planners(out_dir: str | Path | None = None, terrain: str = "stepping_s
         stats, plans = _replan_stats(ov)
         if name != "coupled_warm":
             stats["cost_vs_evaluations"] = _cost_vs_evaluations(ov, plans)
+        if name == "coupled":
+            thr = objective_throughput(ov, plans)
+            stats["objective_evals_per_s"] = thr["compiled"]
+            stats["objective_evals_per_s_numpy"] = thr["numpy"]
         result[name] = stats
     head = f"{'planner':<14}{'median ms':>10}{'p95 ms':>9}{'evals':>7}{'mean cost':>11}"
     head += f"{'v [m/s]':>9}{'clear [m]':>10}"
@@ -88,6 +126,10 @@ def bench_planners(out_dir: str | Path | None = None, terrain: str = "stepping_s
         print(f"{name:<14}{s['median_ms']:>10.1f}{s['p95_ms']:>9.1f}"
               f"{s['evaluations_median']:>7.0f}{s['mean_cost']:>11.2f}{s['velocity']:>9.3f}"
               f"{s['min_edge_clearance']:>10.3f}")
+    c = result["coupled"]
+    print(f"objective: {c['objective_evals_per_s']:.0f} evaluations/s compiled, "
+          f"{c['objective_evals_per_s_numpy']:.0f} numpy (population {c['evaluations_median']:.0f}"
+          " evaluations per replan, median)")
     print("best cost after N evaluations (mean over states):")
     print(f"{'planner':<14}" + "".join(f"{c:>9}" for c in CHECKPOINTS))
     for name, s in result.items():

@@ -24,7 +24,7 @@ TERRAINS = ["paper_stones", "stairs", "gap"]
 
 def _problems(overrides):
     cfg = compose_config(overrides)
-    robot, hm, cm, planner, gait, _ = build(cfg)
+    robot, hm, _cm, planner, gait, _ = build(cfg)
     state = start_state(robot, hm, gait, float(cfg.planner.stability_margin))
     pbs = [planner.problem(state)]  # the first plan: the initial CoP is a variable
     for _ in range(7):  # and some states of a plan-only walk (the CoP continuous)

@@ -54,10 +54,13 @@ def test_optimized_plan_beats_the_nominal_plan_on_stepping_stones():
     assert better == 4
 
 
-@pytest.mark.parametrize("planner", ["coupled", "decoupled"])
-def test_planned_velocity_matches_the_command_on_flat_ground(planner):
+@pytest.mark.parametrize("planner,velocity", [("coupled", 0.15), ("coupled", 0.30),
+                                              ("decoupled", 0.15), ("decoupled", 0.30)])
+def test_planned_velocity_matches_the_command_on_flat_ground(planner, velocity):
+    """No stride constant: the footholds follow the plan's own speed (issue 10)."""
     cfg = compose_config(["terrain=flat", f"planner={planner}", "seed=0",
-                          "planner.weights.terrain=0.0", "terrain.goal_x=2.5"])
+                          "planner.weights.terrain=0.0", "terrain.goal_x=2.5",
+                          f"gait.velocity={velocity}"])
     plans, _ = rollout_plans(cfg)
     cyc = len(cfg.gait.sequence)
     steady = [p.current for p in plans[cyc:]]  # after the first cycle from rest

@@ -97,7 +97,9 @@ def test_sweep_writes_one_folder_per_trial_and_a_row_per_trial(configs, tmp_path
 
 def test_every_kind_of_failure_is_recorded_and_the_sweep_goes_on(configs, tmp_path):
     out = tmp_path / "f"
-    s = run_sweep(["terrain=gap"], "f", 6, out_dir=out, jobs=3, timeout_s=1.0,
+    # The limit must hold a worker's start-up (imports) on a loaded machine: the trial meant
+    # to end "ok" returns in milliseconds, the one meant to time out never returns.
+    s = run_sweep(["terrain=gap"], "f", 6, out_dir=out, jobs=3, timeout_s=15.0,
                   trial_fn=st.fn("by_seed"))
     recs = {r["seed"]: r for r in (json.loads(p.read_text()) for p in out.glob("*/trial.json"))}
     assert sorted(recs) == list(range(6))

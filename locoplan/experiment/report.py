@@ -95,6 +95,10 @@ def summarize(df: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
 
 
 def _pick_pair(planners: list[str]) -> tuple[str, str] | None:
+    """The (coupled, decoupled) planners to compare: 'coupled' and 'decoupled' themselves when
+    both ran (an ablation sweep runs variants of each), else the only one of each kind."""
+    if "coupled" in planners and "decoupled" in planners:
+        return "coupled", "decoupled"
     dec = [p for p in planners if "decoupled" in p]
     cou = [p for p in planners if "coupled" in p and "decoupled" not in p]
     return (cou[0], dec[0]) if len(dec) == 1 and len(cou) == 1 else None

@@ -23,7 +23,6 @@ from locoplan.planning.optimizer import CMASettings, minimize
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Boxes, Layout, make_layout
 
-
 FOOTHOLD_RULES = ("neutral", "paper")
 """planner.foothold_rule values (see :class:`~locoplan.planning.horizon.HorizonModel`)."""
 

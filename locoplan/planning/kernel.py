@@ -108,8 +108,7 @@ def _edge_distance(feet, e, px, py):
         norm = math.sqrt(nx * nx + ny * ny) + 1e-12
         nx, ny = nx / norm, ny / norm
         d = px * nx + py * ny - (nx * sx + ny * sy)
-        if d < best:
-            best = d
+        best = min(best, d)
     return best
 
 
@@ -305,8 +304,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             nx, ny = -dy, dx
             norm = math.sqrt(nx * nx + ny * ny) + 1e-12
             d = (xix * nx + xiy * ny - (nx * sx + ny * sy)) / norm
-            if d < best:
-                best = d
+            best = min(best, d)
         vmx, vmy = (x - com[0]) / sumT - vdx, (y - com[1]) / sumT - vdy
         out[c, 0] = sum_t * sum_t
         out[c, 1] = sum_travel * sum_travel

@@ -16,7 +16,6 @@ import cma
 import numpy as np
 from numpy.typing import NDArray
 
-
 NONFINITE_COST = 1e30
 """Objective value given to a candidate whose cost is NaN or infinite."""
 
