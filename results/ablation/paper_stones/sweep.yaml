@@ -1,9 +1,9 @@
 name: ablation_paper_stones
-started: '2026-12-16T15:46:41+00:00'
+started: '2026-12-16T16:51:22+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=paper_stones
-seeds: 10
+seeds: 20
 grid:
   base_overrides:
   - terrain=paper_stones
@@ -16,7 +16,7 @@ grid:
     - decoupled
     - decoupled_v1
   points: 6
-  trials: 60
+  trials: 120
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
@@ -225,4 +225,12 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs: []
+previous_runs:
+- started: '2026-12-16T15:46:41+00:00'
+  overrides:
+  - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
+  - terrain=paper_stones
+  seeds: 10
+  git:
+    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+    dirty: false
