@@ -1,10 +1,10 @@
 name: frontier
-started: '2026-12-16T16:01:22+00:00'
+started: '2026-12-16T16:59:15+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
 - gait.velocity=0.10,0.20,0.30,0.40,0.50
-seeds: 5
+seeds: 10
 grid:
   base_overrides:
   - terrain=paper_stones
@@ -19,7 +19,7 @@ grid:
     - 0.4
     - 0.5
   points: 10
-  trials: 50
+  trials: 100
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
@@ -228,4 +228,13 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs: []
+previous_runs:
+- started: '2026-12-16T16:01:22+00:00'
+  overrides:
+  - planner=coupled,decoupled
+  - terrain=paper_stones
+  - gait.velocity=0.10,0.20,0.30,0.40,0.50
+  seeds: 5
+  git:
+    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+    dirty: false
