@@ -1,10 +1,10 @@
 name: ablation_gap25
-started: '2026-12-16T16:09:01+00:00'
+started: '2026-12-16T17:07:28+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=gap
 - terrain.gap_width=0.25
-seeds: 10
+seeds: 20
 grid:
   base_overrides:
   - terrain=gap
@@ -18,7 +18,7 @@ grid:
     - decoupled
     - decoupled_v1
   points: 6
-  trials: 60
+  trials: 120
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
@@ -227,4 +227,13 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs: []
+previous_runs:
+- started: '2026-12-16T16:09:01+00:00'
+  overrides:
+  - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
+  - terrain=gap
+  - terrain.gap_width=0.25
+  seeds: 10
+  git:
+    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+    dirty: false
