@@ -1,10 +1,10 @@
 name: ablation_stones12
-started: '2026-12-16T16:25:23+00:00'
+started: '2026-12-16T17:14:45+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=stepping_stones
 - terrain.pos_jitter=0.12
-seeds: 10
+seeds: 20
 grid:
   base_overrides:
   - terrain=stepping_stones
@@ -18,7 +18,7 @@ grid:
     - decoupled
     - decoupled_v1
   points: 6
-  trials: 60
+  trials: 120
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
@@ -236,4 +236,13 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs: []
+previous_runs:
+- started: '2026-12-16T16:25:23+00:00'
+  overrides:
+  - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
+  - terrain=stepping_stones
+  - terrain.pos_jitter=0.12
+  seeds: 10
+  git:
+    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+    dirty: false
