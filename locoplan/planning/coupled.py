@@ -383,8 +383,10 @@ class CoupledPlanner:
 
     def to_plan(self, u: NDArray, pb: Problem, ms: float, res) -> PhasePlan:
         """The PhasePlan of one parameter vector u (n,)."""
-        traj = self.simulate(u[None, :], pb)
-        total, terms = self.evaluate(u[None, :], pb)
+        # one rollout of u (row 0) and of the initial guess (row 1, for what CMA-ES changed)
+        traj = self.simulate(np.stack([u, pb.u0]), pb)
+        terms = self.terms(traj, pb)
+        total = sum(self.weights.get(k, 0.0) * val for k, val in terms.items())
         layout, state = pb.layout, pb.state
         phases, t, s = [], float(state.t), 0
         for j, leg in enumerate(layout.swing_leg):
@@ -401,12 +403,11 @@ class CoupledPlanner:
                 stance={lg: f for lg, f in feet.items() if lg != leg},
             ))
             t += float(traj.T[0, j])
-        guess = self.simulate(pb.u0[None, :], pb)
-        moved = np.linalg.norm(traj.footholds[0, :, :2] - guess.footholds[0, :, :2], axis=1)
+        moved = np.linalg.norm(traj.footholds[0, :, :2] - traj.footholds[1, :, :2], axis=1)
         info = {"evaluations": res.evaluations, "iterations": res.iterations,
                 "history": res.history, "terms": {k: float(v[0]) for k, v in terms.items()},
                 # what CMA-ES changed against its initial guess (the ablation's evidence)
                 "guess_cost": float(res.history[0][1]) if res.history else float("nan"),
                 "foothold_moved_m": float(np.median(moved)) if len(moved) else 0.0,
-                "duration_moved_s": float(np.abs(traj.T[0] - guess.T[0]).mean())}
+                "duration_moved_s": float(np.abs(traj.T[0] - traj.T[1]).mean())}
         return PhasePlan(phases=tuple(phases), planning_ms=ms, cost=float(total[0]), info=info)
