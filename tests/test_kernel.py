@@ -14,6 +14,8 @@ from locoplan.planning.rollout import build, start_state
 VARIANTS = [
     ["planner=coupled"],
     ["planner=coupled", "planner.foothold_frame=com"],
+    ["planner=coupled", "planner.foothold_rule=command"],
+    ["planner=coupled", "planner.foothold_rule=neutral"],
     ["planner=coupled", "planner.foothold_rule=paper", "planner.lateral_from_path=false"],
     ["planner=coupled", "planner.cop_variables=shift"],
     ["planner=decoupled"],

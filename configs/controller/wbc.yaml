@@ -20,4 +20,8 @@ early_touchdown: 0.6     # a swing foot touching ground past this fraction of th
 attitude_follow: 1.0     # fraction of the stance plane's roll/pitch the trunk follows (paper: 1)
 late_reach_down: 0.06    # [m] a late swing foot keeps reaching down this far (our choice)
 late_reach_time: 0.15    # [s] ...over at most this long, then it is taken as landed (our choice)
+apex_window: [0.3, 0.7]  # swing apex (normalized time) where the foot passes under its hip, within
+                         # this window; null: mid-swing (paper.md section 7). Our choice: a high
+                         # foot ahead of a hind hip, or behind a front one, turns the HFE into its
+                         # stop (8 of 10 paper_stones seeds ended so at mid-swing apexes)
 reflex_lift: 0.05        # [m] step reflex: a foot hitting something mid-swing retries this much higher (our choice)

@@ -13,11 +13,14 @@ bounds:
   cop_shift: [0.3, 0.3]  # [m] half-widths of the box of each phase's CoP variable: the shift dp, or
                          # with cop_variables=dcm the DCM end offset (our choice)
   foothold: [0.34, 0.28]   # [m] foothold region x, y (paper: 34 x 28 cm for the coupled planner)
-foothold_rule: neutral   # where a swing foot lands before its shift df: 'neutral' = CoM at the
-                         # phase end + nominal offset + half the stance travel the candidate plans
-                         # (its own touch-down velocity x the time until that leg swings again, from
-                         # its own durations), so the leg sweeps about its hip (Raibert's neutral
-                         # point, derived from the model: no stride constant; our choice);
+foothold_rule: command   # where a swing foot lands before its shift df: 'command' = CoM at the
+                         # phase end + nominal offset + half the stance travel at the commanded
+                         # speed (the velocity command x half the time until that leg swings
+                         # again, from the candidate's own durations): Raibert's neutral point, so
+                         # the leg sweeps about its hip (derived from the model: no stride
+                         # constant; our choice). 'neutral' = the same with the candidate's own
+                         # touch-down speed: on stones its sway put rule points behind the hip and
+                         # 20 of 20 paper_stones seeds ended with a trailing knee at its stop;
                          # 'paper' = CoM + nominal offset + df (paper.md section 3 literally)
 foothold_frame: reference  # what the foothold shifts df are relative to: 'com' = each candidate's
                          # own rule point (paper.md section 3: a change of timing or CoP drags every

@@ -23,7 +23,7 @@ bounds:
                          # offset, as the coupled planner; our choice)
   foothold: [0.20, 0.235]  # [m] foothold region x, y (W15: 20 x 23.5 cm)
 foothold_frame: com      # unused: footholds are fixed before the CoM is planned
-foothold_rule: neutral   # nominal footholds of the commanded body path: CoM + nominal offset + half
+foothold_rule: command   # nominal footholds of the commanded body path: CoM + nominal offset + half
                          # the stance travel at the commanded speed (W15's body-relative nominal
                          # stance; our reading)
 lateral_from_path: true  # nominal footholds laterally from the commanded path (W15's body path)

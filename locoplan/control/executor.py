@@ -19,6 +19,7 @@ from locoplan.control.attitude import (
 from locoplan.control.swing import quintic, swing_reference
 from locoplan.control.wbc import Reference
 from locoplan.planning import support
+from locoplan.planning.horizon import apex_time
 from locoplan.planning.plan import Phase
 
 
@@ -49,6 +50,10 @@ class PhaseExecutor:
         self.yaw = 0.0
         self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
         self.apex = 0.0
+        self.s_apex = 0.5  # normalized time of the swing's apex
+        # [lo, hi] of the apex time (null: mid-swing, paper.md section 7) (our choice)
+        aw = ccfg.get("apex_window")
+        self.apex_window = None if aw is None else (float(aw[0]), float(aw[1]))
         self.touched_at: float | None = None  # early touch-down time of the swing foot [s]
         # Late touch-down: past the phase end a swing foot keeps reaching down this far [m]
         # over this long [s]; step reflex: a foot that hits something early in its swing lifts
@@ -88,6 +93,7 @@ class PhaseExecutor:
             com_end = phase.end()[0]
             self.z1 = support_height(end_pts, com_end)
             self.apex = self.swing_apex(self.liftoff, self.target)
+            self.s_apex = self.apex_timing(leg)
             self.touched_at = None
             self.airborne = False  # the swing foot has left the ground
             self._swing_t0, self._swing_T = phase.t_start, phase.duration
@@ -110,6 +116,11 @@ class PhaseExecutor:
         ground = float(np.max(self.hm.height(xs, ys))) + self.r
         return max(ground, p0[2], p1[2]) + self.gait.step_height
 
+    def apex_timing(self, leg: str) -> float:
+        """When the swing reaches its apex (normalized time): horizon.apex_time, which the
+        planner's swing terms model."""
+        return apex_time(self.robot.knee_sign[leg], self.apex_window)
+
     def step_reflex(self, t: float, centre: NDArray) -> None:
         """The swing foot hit something early: restart the swing from where it is, higher,
         over the time left (at least a third of the swing)."""
@@ -119,6 +130,7 @@ class PhaseExecutor:
         self.apex = max(self.apex, self.liftoff[2] + self.gait.step_height) + self.reflex_lift
         left = self.phase.t_end - t
         self._swing_t0, self._swing_T = t, max(left, self.phase.duration / 3)
+        self.s_apex = self.apex_timing(self.phase.swing_leg)
 
     def early_touchdown(self, t: float, centre: NDArray) -> None:
         """The swing foot touched the ground before the phase end: it becomes a stance foot."""
@@ -172,7 +184,8 @@ class PhaseExecutor:
             normals[leg] = self.normals[leg]
         if swinging is not None:
             ts = t - self._swing_t0
-            p, v, _ = swing_reference(self.liftoff, self.target, self.apex, self._swing_T, ts)
+            p, v, _ = swing_reference(self.liftoff, self.target, self.apex, self._swing_T, ts,
+                                      self.s_apex)
             late = ts - self._swing_T
             if late > 0:  # late: keep reaching down, at a bounded depth
                 frac = min(late / max(self.reach_time, 1e-3), 1.0)

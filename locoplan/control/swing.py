@@ -20,12 +20,12 @@ def quintic(s: float) -> tuple[float, float, float]:
 
 
 def swing_reference(
-    p0: NDArray, p1: NDArray, apex: float, T: float, t: float
+    p0: NDArray, p1: NDArray, apex: float, T: float, t: float, s_apex: float = 0.5
 ) -> tuple[NDArray, NDArray, NDArray]:
     """Foot position, velocity, acceleration at time t in [0, T] of a swing from p0 to p1 [m].
 
-    apex [m]: absolute height of the foot centre at mid-swing (rest at the apex, z-quintics on
-    each half); x/y follow one quintic over the whole swing.
+    apex [m]: absolute height of the foot centre at the normalized time s_apex (rest at the
+    apex, a z-quintic before and one after); x/y follow one quintic over the whole swing.
     """
     T = max(T, 1e-3)
     s = min(max(t / T, 0.0), 1.0)
@@ -33,13 +33,15 @@ def swing_reference(
     pos = p0 + (p1 - p0) * b
     vel = (p1 - p0) * db / T
     acc = (p1 - p0) * ddb / T**2
-    if s < 0.5:
-        zb, dzb, ddzb = quintic(2 * s)
+    if s < s_apex:
+        k = 1.0 / s_apex
+        zb, dzb, ddzb = quintic(s * k)
         z0, z1 = p0[2], apex
     else:
-        zb, dzb, ddzb = quintic(2 * s - 1)
+        k = 1.0 / (1.0 - s_apex)
+        zb, dzb, ddzb = quintic((s - s_apex) * k)
         z0, z1 = apex, p1[2]
     pos[2] = z0 + (z1 - z0) * zb
-    vel[2] = (z1 - z0) * dzb * 2 / T
-    acc[2] = (z1 - z0) * ddzb * 4 / T**2
+    vel[2] = (z1 - z0) * dzb * k / T
+    acc[2] = (z1 - z0) * ddzb * k * k / T**2
     return pos, vel, acc

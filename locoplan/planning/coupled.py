@@ -23,7 +23,15 @@ from locoplan.planning.optimizer import CMASettings, minimize
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Boxes, Layout, make_layout
 
-FOOTHOLD_RULES = ("neutral", "paper")
+
+def apex_window(cfg) -> tuple[float, float] | None:
+    """controller.apex_window (the executed swings' apex times, horizon.apex_time), which the
+    planner's swing terms model."""
+    aw = cfg.controller.get("apex_window")
+    return None if aw is None else (float(aw[0]), float(aw[1]))
+
+
+FOOTHOLD_RULES = ("command", "neutral", "paper")
 """planner.foothold_rule values (see :class:`~locoplan.planning.horizon.HorizonModel`)."""
 
 FOOTHOLD_FRAMES = ("reference", "com")
@@ -88,7 +96,8 @@ class CoupledPlanner:
                               f"expected one of {', '.join(FOOTHOLD_FRAMES)}")
         self.model = HorizonModel(robot, heightmap, gait, rule, bool(pc.lateral_from_path),
                                   int(pc.stability_samples), self.boxes.foothold,
-                                  (float(pc.energy_axes[0]), float(pc.energy_axes[1])))
+                                  (float(pc.energy_axes[0]), float(pc.energy_axes[1])),
+                                  apex_window(cfg))
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
 
@@ -113,7 +122,8 @@ class CoupledPlanner:
             "pendulum": costs.pendulum(traj.pend_length, *self.pendulum),
             "capture": costs.capture(traj.dcm_margin, self.margin),
             "region": costs.region(traj.region),
-            "reach": costs.reach(traj.reach, self.model.leg_reach),
+            "reach": costs.reach(traj.reach, self.model.leg_reach, traj.hfe_excess,
+                                 traj.swing_hfe),
             "swing_speed": costs.swing_speed(traj.swing_speed, self.swing_speed_max),
         }
 
@@ -130,7 +140,7 @@ class CoupledPlanner:
         nan2 = np.full((H, 2), np.nan)
         g = self.gait
         v_des = R[:, 0] * g.velocity
-        params = np.zeros(19)
+        params = np.zeros(25)
         params[:16] = [model.h_nom, g.velocity, v_des[0], v_des[1], self.terrain_threshold,
                        self.terrain_gain, self.margin, self.pendulum[0], self.pendulum[1],
                        g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes,
@@ -138,6 +148,8 @@ class CoupledPlanner:
         params[16] = g.step_height
         params[17] = model.leg_reach
         params[18] = model.hfe_offset
+        params[19], params[20] = model.thigh, model.shank
+        params[21:25] = model.apex_s
         hole = np.nan if hm.hole_below is None else float(hm.hole_below)
         i64 = np.int64
         return kernel.KernelProblem(
@@ -160,11 +172,12 @@ class CoupledPlanner:
             cost=np.ascontiguousarray(self.cm.total, float),
             grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
                            hole, 0.0]),
-            hips=np.ascontiguousarray(model.hips_rel),
+            hips=np.ascontiguousarray(np.column_stack(
+                [model.hips_rel, model.hfe_lo, model.hfe_hi, model.knee_sign])),
             params=params,
             weights=np.array([self.weights.get(k, 0.0) for k in kernel.TERMS]),
             flags=np.array([pb.xi_ref is not None, pb.fixed_footholds is not None,
-                            pb.anchors is not None, model.neutral, model.lateral_from_path],
+                            pb.anchors is not None, model.rule_code, model.lateral_from_path],
                            dtype=i64),
         )
 

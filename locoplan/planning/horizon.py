@@ -40,7 +40,9 @@ class Trajectory:
     each foothold lies outside the foothold region centred on the candidate's own foothold rule
     point (0 inside); reach (P, H, 2, 4) [m]: each leg's stretch (:func:`leg_stretch`) at the start
     and the end of each phase (the trunk at the CoM, level, at the nominal height above the
-    phase's support plane); swing_speed (P, S) [m/s]:
+    phase's support plane); hfe_excess (P, H, 2, 4) [m]: the same legs' HFE angles outside
+    their ranges (:func:`hfe_excess`); swing_hfe (P, S) [m]: the deepest such excess of each
+    swing leg along its path (:func:`swing_points`); swing_speed (P, S) [m/s]:
     the peak foot speed of each swing (:func:`swing_peak_speed`).
     """
 
@@ -63,6 +65,8 @@ class Trajectory:
     region: NDArray
     reach: NDArray
     swing_speed: NDArray
+    hfe_excess: NDArray
+    swing_hfe: NDArray
 
 
 def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:
@@ -109,20 +113,54 @@ def _dquintic(s: NDArray) -> NDArray:
     return 30.0 * s * s * (1.0 - s) ** 2
 
 
-def swing_peak_speed(lift: NDArray, land: NDArray, T: NDArray, step_height: float) -> NDArray:
+def apex_time(knee_sign: float, window: tuple[float, float] | None) -> float:
+    """Normalized time of a swing's apex (control/swing.py): mid-swing without a window;
+    else the window's start for a leg whose knee points forward (HyQ's hind legs), its end
+    for one whose knee points backward (the front legs). A knee-forward leg folds into its HFE
+    stop with its foot high ahead of the hip, so it lifts early, behind the hip, and comes down
+    as it passes; a knee-backward leg with its foot high behind the hip, so it lifts late."""
+    if window is None:
+        return 0.5
+    return float(window[0] if knee_sign < 0 else window[1])
+
+
+def _z_profile(up: NDArray, down: NDArray, s_apex: float):
+    """Height above the lift-off (..., S) and its derivative in s of the executed swing."""
+    s = SWING_SAMPLES
+    first = s < s_apex
+    k = np.where(first, 1.0 / s_apex, 1.0 / (1.0 - s_apex))
+    q = np.where(first, s * k, (s - s_apex) * k)
+    b = q**3 * (10 - 15 * q + 6 * q * q)
+    up, down = up[..., None], down[..., None]
+    z = np.where(first, up * b, up - down * b)
+    dz = np.where(first, up, down) * _dquintic(q) * k
+    return z, dz
+
+
+def swing_peak_speed(lift: NDArray, land: NDArray, T: NDArray, step_height: float,
+                     s_apex: float = 0.5) -> NDArray:
     """Peak foot speed [m/s] of the executed swing (control/swing.py) from lift (..., 3) to land
     (..., 3) [m] in T (...) [s]: x/y one quintic over T, z a quintic up to the apex (step_height
-    above the higher end; the ground between is not looked at here) and one down, each over T/2;
-    the speed is sampled at SWING_SAMPLES."""
+    above the higher end; the ground between is not looked at here) until s_apex x T and one
+    down after; the speed is sampled at SWING_SAMPLES."""
     apex = np.maximum(lift[..., 2], land[..., 2]) + step_height
     up, down = apex - lift[..., 2], apex - land[..., 2]
     dxy = np.sqrt(((land[..., :2] - lift[..., :2]) ** 2).sum(-1))
-    s = SWING_SAMPLES
-    first = s < 0.5
-    dz = np.where(first, up[..., None], down[..., None])
-    vz = 2.0 * dz * _dquintic(np.where(first, 2 * s, 2 * s - 1))
-    vh = dxy[..., None] * _dquintic(s)
+    _, vz = _z_profile(up, down, s_apex)
+    vh = dxy[..., None] * _dquintic(SWING_SAMPLES)
     return np.sqrt(vh * vh + vz * vz).max(axis=-1) / T
+
+
+def swing_points(lift: NDArray, land: NDArray, step_height: float, s_apex: float) -> NDArray:
+    """The executed swing's foot centres (..., S, 3) [m] at SWING_SAMPLES (see
+    :func:`swing_peak_speed`)."""
+    apex = np.maximum(lift[..., 2], land[..., 2]) + step_height
+    up, down = apex - lift[..., 2], apex - land[..., 2]
+    z, _ = _z_profile(up, down, s_apex)
+    s = SWING_SAMPLES
+    b = s**3 * (10 - 15 * s + 6 * s * s)
+    xy = lift[..., None, :2] + (land - lift)[..., None, :2] * b[:, None]
+    return np.concatenate([xy, (lift[..., 2:3] + z)[..., None]], axis=-1)
 
 
 def leg_stretch(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float) -> NDArray:
@@ -133,6 +171,29 @@ def leg_stretch(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float) -> NDArray:
     further from the HAA axis than the HFE joint (a leg pointing down)."""
     r = np.maximum(np.sqrt(rel_xy[..., 1] ** 2 + rel_z**2) - hfe_offset, 0.0)
     return np.sqrt(rel_xy[..., 0] ** 2 + r**2)
+
+
+def hfe_angle(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float, thigh: float, shank: float,
+              sign: NDArray | float) -> NDArray:
+    """HFE angle [rad] of legs whose foot lies as in :func:`leg_stretch`: the planar two-link
+    inverse kinematics in the leg's plane, the foot direction from the HFE (positive towards -x,
+    as a positive HFE turns the knee) plus sign x the angle between the thigh and the
+    HFE-to-foot line (sign +1: knee pointing backward, -1: forward). Exact for HyQ's legs with
+    the HAA at 0 (tests/test_kinematic_terms.py checks it against MuJoCo)."""
+    r = np.maximum(np.sqrt(rel_xy[..., 1] ** 2 + rel_z**2) - hfe_offset, 0.0)
+    u = rel_xy[..., 0]
+    d = np.maximum(np.sqrt(u * u + r * r), 1e-9)
+    cos_a = np.clip((thigh**2 + d * d - shank**2) / (2.0 * thigh * d), -1.0, 1.0)
+    return np.arctan2(-u, r) + sign * np.arccos(cos_a)
+
+
+def hfe_excess(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float, thigh: float, shank: float,
+               lo: NDArray, hi: NDArray, sign: NDArray) -> NDArray:
+    """How far [m] the HFE angles (:func:`hfe_angle`) of legs placed as in :func:`leg_stretch`
+    lie outside their ranges [lo, hi] (per leg, last axis of rel_z) [rad], as the arc the knee
+    travels (thigh x radians)."""
+    theta = hfe_angle(rel_xy, rel_z, hfe_offset, thigh, shank, sign)
+    return thigh * (np.maximum(lo - theta, 0.0) + np.maximum(theta - hi, 0.0))
 
 
 def neutral_lead(speed: NDArray, stance_time: NDArray) -> NDArray:
@@ -160,7 +221,8 @@ class HorizonModel:
     def __init__(self, robot, heightmap, gait: Gait, foothold_rule: str,
                  lateral_from_path: bool, samples: int,
                  region: tuple[float, float] = (0.34, 0.28),
-                 energy_axes: tuple[float, float] = (1.0, 1.0)) -> None:
+                 energy_axes: tuple[float, float] = (1.0, 1.0),
+                 apex_window: tuple[float, float] | None = None) -> None:
         self.hm = heightmap
         self.energy_axes = np.array(energy_axes, float)
         self.half_region = np.array(region, float) / 2
@@ -172,9 +234,16 @@ class HorizonModel:
                                   for leg in CCW])
         self.leg_reach = float(robot.leg_reach)
         self.hfe_offset = float(robot.hfe_offset)
+        self.thigh, self.shank = float(robot.thigh), float(robot.shank)
+        self.hfe_lo = np.array([robot.hfe_range[leg][0] for leg in CCW])
+        self.hfe_hi = np.array([robot.hfe_range[leg][1] for leg in CCW])
+        self.knee_sign = np.array([robot.knee_sign[leg] for leg in CCW])
+        self.apex_s = np.array([apex_time(sg, apex_window) for sg in self.knee_sign])
         self.gait = gait
         self.h_nom = float(robot.com_height)
-        self.neutral = foothold_rule == "neutral"
+        self.neutral = foothold_rule in ("neutral", "command")
+        self.command_speed = foothold_rule == "command"
+        self.rule_code = {"paper": 0, "neutral": 1, "command": 2}[foothold_rule]
         self.offsets = {leg: np.asarray(robot.nominal_feet[leg][:2], float) for leg in CCW}
         self.lateral_from_path = lateral_from_path
         self.s = np.linspace(0.0, 1.0, max(2, int(samples)))
@@ -227,7 +296,9 @@ class HorizonModel:
         w = np.empty((P, H))
         region = np.zeros((P, H))
         reach = np.zeros((P, H, 2, 4))
+        hfe_out = np.zeros((P, H, 2, 4))
         swing_speed = np.zeros((P, H))
+        swing_hfe = np.zeros((P, H))
         if self.neutral:  # time each leg stays in stance after its touch-down (P, H) [s]
             stance_time = T.mean(axis=1, keepdims=True) * self.gait.n_phases - T
         for j, leg in enumerate(layout.swing_leg):
@@ -252,7 +323,9 @@ class HorizonModel:
                 xe = x[:, j + 1]
                 rule = xe + self.offsets[leg] @ R.T  # the foothold rule's point (P, 2)
                 if self.neutral:
-                    lead = neutral_lead(v[:, j + 1] @ heading, stance_time[:, j])
+                    speed = (np.full(P, self.gait.velocity) if self.command_speed
+                             else v[:, j + 1] @ heading)
+                    lead = neutral_lead(speed, stance_time[:, j])
                     rule = rule + lead[:, None] * heading
                 if self.lateral_from_path:
                     off = xe @ lateral - state.lateral_ref * lateral[1]
@@ -268,13 +341,28 @@ class HorizonModel:
                 feet[:, j + 1, i, :2] = xy
                 feet[:, j + 1, i, 2] = self.hm.height(xy[:, 0], xy[:, 1])
                 swing_speed[:, j] = swing_peak_speed(feet[:, j, i], feet[:, j + 1, i], T[:, j],
-                                                     self.gait.step_height)
+                                                     self.gait.step_height, self.apex_s[i])
+                # the swing leg's HFE along its path, the hip moving linearly with the CoM
+                pts = swing_points(feet[:, j, i], feet[:, j + 1, i], self.gait.step_height,
+                                   self.apex_s[i])  # (P, S, 3)
+                sk = SWING_SAMPLES[None, :, None]
+                cs = x[:, j, None, :] + (x[:, j + 1, None, :] - x[:, j, None, :]) * sk
+                gs = (plane_c[:, None, 2] + a[:, None] * (cs[..., 0] - plane_c[:, None, 0])
+                      + b[:, None] * (cs[..., 1] - plane_c[:, None, 1]))
+                rel_xy = (pts[..., :2] - cs - self.hips_rel[i, :2] @ R.T) @ R
+                ex = hfe_excess(rel_xy, pts[..., 2] - gs - self.hips_rel[i, 2], self.hfe_offset,
+                                self.thigh, self.shank, self.hfe_lo[i], self.hfe_hi[i],
+                                self.knee_sign[i])
+                swing_hfe[:, j] = ex.max(axis=-1)
             for end, (cj, fk) in enumerate(((x[:, j], fj), (x[:, j + 1], feet[:, j + 1]))):
                 ground = plane_c[:, 2] + a * (cj[:, 0] - plane_c[:, 0]) + b * (cj[:, 1] - plane_c[:, 1])
                 hxy = cj[:, None, :] + self.hips_rel[None, :, :2] @ R.T
                 hz = ground[:, None] + self.hips_rel[None, :, 2]
-                reach[:, j, end] = leg_stretch((fk[..., :2] - hxy) @ R, fk[..., 2] - hz,
-                                               self.hfe_offset)
+                rel_xy, rel_z = (fk[..., :2] - hxy) @ R, fk[..., 2] - hz
+                reach[:, j, end] = leg_stretch(rel_xy, rel_z, self.hfe_offset)
+                hfe_out[:, j, end] = hfe_excess(rel_xy, rel_z, self.hfe_offset, self.thigh,
+                                                self.shank, self.hfe_lo, self.hfe_hi,
+                                                self.knee_sign)
         # Everything below is batched over all phases at once.
         x0, p0 = x[:, :-1], p[:, :-1]
         energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w, self.energy_axes)
@@ -299,7 +387,8 @@ class HorizonModel:
             com_end=x[:, 1:], vel_end=v[:, 1:], height=h, energy=energy,
             travel=(x[:, 1:] - x[:, :1]) @ heading, footholds=fh, cop_margin=cop_margin,
             pend_length=pend, dcm_margin=dcm_margin, feet=feet[:, :-1],
-            region=region[:, swings], reach=reach, swing_speed=swing_speed[:, swings],
+            region=region[:, swings], reach=reach, hfe_excess=hfe_out,
+            swing_speed=swing_speed[:, swings], swing_hfe=swing_hfe[:, swings],
         )
 
 

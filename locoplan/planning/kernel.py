@@ -54,22 +54,26 @@ class KernelProblem:
     z: NDArray           # (ny, nx) [m] height map
     cost: NDArray        # (ny, nx) cost map
     grid: NDArray        # (7,): x0, y0, res, x_max, y_max, hole_below (nan: none), unused
-    hips: NDArray        # (4, 3) [m] hips relative to the CoM / the ground less the foot radius
+    hips: NDArray        # (4, 6) [m] hips relative to the CoM / the ground less the foot radius,
+                         # then HFE lo, hi [rad] and knee sign (horizon.hfe_excess)
     params: NDArray      # (19,) scalars, see _P_* below
     weights: NDArray     # (len(TERMS),)
-    flags: NDArray       # (5,) int64: use_xi, use_fixed, use_anchors, neutral, lateral_from_path
+    flags: NDArray       # (5,) int64: use_xi, use_fixed, use_anchors, rule (0 paper, 1 neutral,
+                         # 2 command), lateral_from_path
 
 
 # indices into params
 _P_HNOM, _P_VCMD, _P_VDX, _P_VDY, _P_THR, _P_GAIN, _P_MARGIN, _P_PMIN, _P_PMAX = range(9)
 _P_NPH, _P_LATREF, _P_HX, _P_HY, _P_EWX, _P_EWY, _P_VSW, _P_STEP = 9, 10, 11, 12, 13, 14, 15, 16
-_P_REACH, _P_HFE = 17, 18
+_P_REACH, _P_HFE, _P_THIGH, _P_SHANK = 17, 18, 19, 20
+_P_APEX = 21  # 4 entries: each leg's apex time (horizon.apex_time), CCW
 _NS = 17  # swing speed samples, as horizon.SWING_SAMPLES
 
 
 @njit(cache=True, inline="always")
-def _reach_excess(feet, hips, R, cx, cy, mx, my, mz, sa, sb, reach_max, hfe):
-    """Summed excess over reach_max [m] of the four legs' stretch (horizon.leg_stretch)."""
+def _reach_excess(feet, hips, R, cx, cy, mx, my, mz, sa, sb, reach_max, hfe, l1, l2):
+    """Summed excess over reach_max [m] of the four legs' stretch (horizon.leg_stretch) plus
+    their HFE angles outside their ranges as the knee's arc (horizon.hfe_excess)."""
     ground = mz + sa * (cx - mx) + sb * (cy - my)
     e = 0.0
     for f in range(4):
@@ -82,6 +86,13 @@ def _reach_excess(feet, hips, R, cx, cy, mx, my, mz, sa, sb, reach_max, hfe):
         d = math.sqrt(u * u + r * r)
         if d > reach_max:
             e += d - reach_max
+        dd = max(d, 1e-9)
+        ca = min(max((l1 * l1 + dd * dd - l2 * l2) / (2.0 * l1 * dd), -1.0), 1.0)
+        th = math.atan2(-u, r) + hips[f, 5] * math.acos(ca)
+        if th < hips[f, 3]:
+            e += l1 * (hips[f, 3] - th)
+        if th > hips[f, 4]:
+            e += l1 * (th - hips[f, 4])
     return e
 
 
@@ -128,9 +139,9 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
     hx, hy = params[_P_HX], params[_P_HY]
     ewx, ewy = params[_P_EWX], params[_P_EWY]
     v_swing, step_h, reach_max = params[_P_VSW], params[_P_STEP], params[_P_REACH]
-    hfe = params[_P_HFE]
+    hfe, l1, l2 = params[_P_HFE], params[_P_THIGH], params[_P_SHANK]
     use_xi, use_fixed, use_anchors = flags[0] == 1, flags[1] == 1, flags[2] == 1
-    neutral, lat_path = flags[3] == 1, flags[4] == 1
+    neutral, lat_path = flags[3] >= 1, flags[4] == 1
     hdx, hdy = R[0, 0], R[1, 0]  # heading
     ldx, ldy = R[0, 1], R[1, 1]  # lateral
     feet = np.empty((4, 3))
@@ -192,7 +203,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             det = sxx * syy - sxy * sxy + 1e-12
             sa = (syy * sxz - sxy * syz) / det
             sb = (sxx * syz - sxy * sxz) / det
-            e_reach += _reach_excess(feet, hips, R, x, y, mx, my, mz, sa, sb, reach_max, hfe)
+            e_reach += _reach_excess(feet, hips, R, x, y, mx, my, mz, sa, sb, reach_max, hfe,
+                                     l1, l2)
             dx0, dy0 = x - px, y - py
             h0 = h_nom + sa * dx0 + sb * dy0
             hc = min(max(h0, 0.5 * h_nom), 1.5 * h_nom)
@@ -245,7 +257,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 rx = xe + R[0, 0] * offsets[i, 0] + R[0, 1] * offsets[i, 1]
                 ry = ye + R[1, 0] * offsets[i, 0] + R[1, 1] * offsets[i, 1]
                 if neutral:
-                    lead = 0.5 * (vxe * hdx + vye * hdy) * (meanT * nph - Tj)
+                    sp = v_cmd if flags[3] == 2 else vxe * hdx + vye * hdy
+                    lead = 0.5 * sp * (meanT * nph - Tj)
                     rx += lead * hdx
                     ry += lead * hdy
                 if lat_path:
@@ -276,21 +289,48 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 apex = max(feet[i, 2], fz) + step_h
                 up, down = apex - feet[i, 2], apex - fz
                 dxy = math.sqrt((fx - feet[i, 0]) ** 2 + (fy - feet[i, 1]) ** 2)
+                sap = params[_P_APEX + i]
                 vpk = 0.0
+                hmax = 0.0
                 for k in range(_NS):
                     sk = k / (_NS - 1.0)
-                    if sk < 0.5:
-                        s2, dz = 2 * sk, up
+                    if sk < sap:
+                        kk = 1.0 / sap
+                        s2 = sk * kk
+                        bz = s2 * s2 * s2 * (10 - 15 * s2 + 6 * s2 * s2)
+                        dz, pz = up, feet[i, 2] + up * bz
                     else:
-                        s2, dz = 2 * sk - 1, down
+                        kk = 1.0 / (1.0 - sap)
+                        s2 = (sk - sap) * kk
+                        bz = s2 * s2 * s2 * (10 - 15 * s2 + 6 * s2 * s2)
+                        dz, pz = down, apex - down * bz
                     vh = dxy * 30.0 * sk * sk * (1 - sk) ** 2
-                    vz = 2.0 * dz * 30.0 * s2 * s2 * (1 - s2) ** 2
+                    vz = dz * 30.0 * s2 * s2 * (1 - s2) ** 2 * kk
                     vpk = max(vpk, math.sqrt(vh * vh + vz * vz))
+                    # the swing leg's HFE here, the hip moving linearly with the CoM
+                    bh = sk * sk * sk * (10 - 15 * sk + 6 * sk * sk)
+                    qx = feet[i, 0] + (fx - feet[i, 0]) * bh
+                    qy = feet[i, 1] + (fy - feet[i, 1]) * bh
+                    csx, csy = x + (xe - x) * sk, y + (ye - y) * sk
+                    gz = mz + sa * (csx - mx) + sb * (csy - my)
+                    hx_ = csx + R[0, 0] * hips[i, 0] + R[0, 1] * hips[i, 1]
+                    hy_ = csy + R[1, 0] * hips[i, 0] + R[1, 1] * hips[i, 1]
+                    ddx, ddy, ddz = qx - hx_, qy - hy_, pz - (gz + hips[i, 2])
+                    uu = ddx * R[0, 0] + ddy * R[1, 0]
+                    ww = ddx * R[0, 1] + ddy * R[1, 1]
+                    rr = max(math.sqrt(ww * ww + ddz * ddz) - hfe, 0.0)
+                    dd = max(math.sqrt(uu * uu + rr * rr), 1e-9)
+                    ca = min(max((l1 * l1 + dd * dd - l2 * l2) / (2.0 * l1 * dd), -1.0), 1.0)
+                    th = math.atan2(-uu, rr) + hips[i, 5] * math.acos(ca)
+                    ex = l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0))
+                    hmax = max(hmax, ex)
+                e_reach += hmax
                 vpk /= Tj
                 if vpk > v_swing:
                     e_swing += vpk - v_swing
                 feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
-            e_reach += _reach_excess(feet, hips, R, xe, ye, mx, my, mz, sa, sb, reach_max, hfe)
+            e_reach += _reach_excess(feet, hips, R, xe, ye, mx, my, mz, sa, sb, reach_max, hfe,
+                                     l1, l2)
             t_acc += Tj
             sum_t += t_acc - t_nom[j]
             sum_travel += ((xe - com[0]) * hdx + (ye - com[1]) * hdy) - v_cmd * t_nom[j]

@@ -40,7 +40,10 @@ class RobotModel:
     mass [kg]; inertia (3, 3) [kg m^2]: centroidal inertia at the nominal posture (Pinocchio);
     hips: leg -> (3,) hip (HAA axis) in the base frame [m]; hfe_offset [m]: HAA axis to HFE
     joint; leg_reach [m]: the HFE-to-foot-centre distance the planner lets a leg stretch to
-    (robot config).
+    (robot config); thigh, shank [m]: HFE to KFE and KFE to foot centre; hfe_range: leg -> (lo,
+    hi) HFE angles [rad] the planner keeps a leg within (the joint's range less
+    robot.hfe_margin); knee_sign: leg -> +1 if the knee points backward (HFE = foot direction +
+    knee angle), -1 if forward.
     """
 
     name: str
@@ -59,6 +62,10 @@ class RobotModel:
     hips: dict[str, NDArray]
     hfe_offset: float
     leg_reach: float
+    thigh: float = 0.35
+    shank: float = 0.346
+    hfe_range: dict[str, NDArray] | None = None
+    knee_sign: dict[str, float] | None = None
 
     @property
     def com_height(self) -> float:
@@ -142,6 +149,16 @@ def load_robot(cfg) -> RobotModel:
     hfe = [d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")]
            for leg in legs]
     hfe_offset = float(np.mean([np.linalg.norm(h - hips[leg]) for h, leg in zip(hfe, legs)]))
+    kfe_id = {leg: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_kfe_joint")
+              for leg in legs}
+    thigh = float(np.mean([np.linalg.norm(d.xanchor[kfe_id[leg]] - h) for h, leg in zip(hfe, legs)]))
+    shank = float(np.mean([np.linalg.norm(feet[leg] - d.xanchor[kfe_id[leg]]) for leg in legs]))
+    margin = float(cfg.hfe_margin)
+    hfe_range = {}
+    for leg in legs:
+        lo, hi = m.jnt_range[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")]
+        hfe_range[leg] = np.array([lo + margin, hi - margin])
+    knee_sign = {leg: -float(np.sign(nominal_q[leg][2])) for leg in legs}
     foot_r = float(cfg.foot_radius)
     base_height = float(-np.mean([f[2] for f in feet.values()]) + foot_r)
     com = d.subtree_com[trunk].copy()
@@ -168,6 +185,10 @@ def load_robot(cfg) -> RobotModel:
         hips=hips,
         hfe_offset=hfe_offset,
         leg_reach=float(cfg.leg_reach),
+        thigh=thigh,
+        shank=shank,
+        hfe_range=hfe_range,
+        knee_sign=knee_sign,
     )
     return model
 
