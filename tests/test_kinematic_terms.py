@@ -1,5 +1,6 @@
-"""The planner's kinematic terms against independent references: the leg stretch against MuJoCo's
-forward kinematics of HyQ, the swing's peak speed against the executed swing trajectory."""
+"""The planner's kinematic terms against independent references: the leg stretch and the HFE
+angle against MuJoCo's forward kinematics of HyQ, the swing's peak speed and path against the
+executed swing trajectory."""
 
 from __future__ import annotations
 
@@ -8,7 +9,14 @@ import numpy as np
 
 from locoplan.config import compose_config
 from locoplan.control.swing import swing_reference
-from locoplan.planning.horizon import leg_stretch, swing_peak_speed
+from locoplan.planning.horizon import (
+    SWING_SAMPLES,
+    apex_time,
+    hfe_angle,
+    leg_stretch,
+    swing_peak_speed,
+    swing_points,
+)
 from locoplan.robot.model import load_robot
 
 
@@ -49,3 +57,51 @@ def test_swing_peak_speed_matches_the_executed_swing():
         got = float(swing_peak_speed(lift, land, np.array(T), step))
         assert got <= v.max() * (1 + 1e-9)  # the samples are points of the real curve
         assert got >= 0.97 * v.max()  # and 17 of them find its peak within 3 %
+
+
+def test_hfe_angle_is_the_hfe_joint_of_mujoco_kinematics():
+    """The planar inverse kinematics recovers the HFE angle MuJoCo was given (HAA at any angle
+    in the walking workspace), with the knee's orientation taken from the nominal posture."""
+    robot = load_robot(compose_config([]).robot)
+    m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(2)
+    for leg in robot.legs:
+        haa = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_haa_joint")
+        qadr = robot.leg_index[leg].qpos
+        lo, hi = m.jnt_range[[haa, haa + 1, haa + 2]].T
+        for _ in range(20):
+            d.qpos[:] = m.qpos0
+            d.qpos[3:7] = [1, 0, 0, 0]
+            q = np.clip(robot.nominal_q[leg] + rng.uniform(-0.6, 0.6, 3), lo, hi)
+            d.qpos[qadr] = q
+            mujoco.mj_kinematics(m, d)
+            rel = d.site_xpos[robot.leg_index[leg].site] - d.xanchor[haa]
+            got = hfe_angle(rel[None, :2], rel[None, 2], robot.hfe_offset, robot.thigh,
+                            robot.shank, robot.knee_sign[leg])[0]
+            assert abs(got - q[1]) < 1e-6, (leg, q)
+
+
+def test_swing_points_and_speed_follow_the_executed_swing_with_a_moved_apex():
+    rng = np.random.default_rng(3)
+    for sign in (-1.0, 1.0):
+        sa = apex_time(sign, (0.3, 0.7))
+        assert sa == (0.3 if sign < 0 else 0.7)  # knee forward: early apex
+        for _ in range(10):
+            lift = np.array([0.0, 0.0, rng.uniform(-0.1, 0.1)])
+            land = np.array([rng.uniform(0.05, 0.6), rng.uniform(-0.1, 0.1),
+                             rng.uniform(-0.15, 0.15)])
+            T, step = rng.uniform(0.3, 0.9), 0.1
+            apex = max(lift[2], land[2]) + step
+            pts = swing_points(lift, land, step, sa)
+            ref = np.array([swing_reference(lift, land, apex, T, s * T, sa)[0]
+                            for s in SWING_SAMPLES])
+            assert np.abs(pts - ref).max() < 1e-12
+            assert abs(pts[:, 2].max() - apex) < 1e-4  # the apex lies between two samples
+            ts = np.linspace(0.0, T, 4001)
+            v = np.array([np.linalg.norm(swing_reference(lift, land, apex, T, t, sa)[1])
+                          for t in ts])
+            got = float(swing_peak_speed(lift, land, np.array(T), step, sa))
+            assert got <= v.max() * (1 + 1e-9)
+            # 17 samples miss the vertical peaks at s_apex / 2 and (1 + s_apex) / 2 by up to 7 %
+            assert got >= 0.93 * v.max()

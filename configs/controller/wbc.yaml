@@ -20,8 +20,11 @@ early_touchdown: 0.6     # a swing foot touching ground past this fraction of th
 attitude_follow: 1.0     # fraction of the stance plane's roll/pitch the trunk follows (paper: 1)
 late_reach_down: 0.06    # [m] a late swing foot keeps reaching down this far (our choice)
 late_reach_time: 0.15    # [s] ...over at most this long, then it is taken as landed (our choice)
-apex_window: [0.3, 0.7]  # swing apex (normalized time) where the foot passes under its hip, within
-                         # this window; null: mid-swing (paper.md section 7). Our choice: a high
-                         # foot ahead of a hind hip, or behind a front one, turns the HFE into its
-                         # stop (8 of 10 paper_stones seeds ended so at mid-swing apexes)
+apex_window: [0.35, 0.65]  # normalized time of the swing apex: the window's start for a leg whose
+                         # knee points forward (HyQ's hind legs), its end for one whose knee points
+                         # backward (planning/horizon.py apex_time); null: mid-swing (paper.md
+                         # section 7). Our choice: at mid-swing apexes a hind foot high ahead of
+                         # its hip, or a front foot high behind it, turned the HFE into its stop
+                         # (8 of 10 paper_stones seeds); 0.3/0.7 lifted so fast that a flat-ground
+                         # trial demanded 182 N m of a stance HFE
 reflex_lift: 0.05        # [m] step reflex: a foot hitting something mid-swing retries this much higher (our choice)

@@ -106,6 +106,9 @@ def phase_end(x0: NDArray, v0: NDArray, p0: NDArray, dp: NDArray, T: NDArray, w:
 
 SWING_SAMPLES = np.linspace(0.0, 1.0, 17)
 """Normalized times at which :func:`swing_peak_speed` samples a swing's speed."""
+SWING_CHECKS = slice(2, 15, 2)
+"""The SWING_SAMPLES (every other, s = 0.125 .. 0.875) at which the swing leg's HFE is checked
+(the phase ends check lift-off and touch-down)."""
 
 
 def _dquintic(s: NDArray) -> NDArray:
@@ -344,8 +347,8 @@ class HorizonModel:
                                                      self.gait.step_height, self.apex_s[i])
                 # the swing leg's HFE along its path, the hip moving linearly with the CoM
                 pts = swing_points(feet[:, j, i], feet[:, j + 1, i], self.gait.step_height,
-                                   self.apex_s[i])  # (P, S, 3)
-                sk = SWING_SAMPLES[None, :, None]
+                                   self.apex_s[i])[:, SWING_CHECKS]  # (P, 7, 3)
+                sk = SWING_SAMPLES[None, SWING_CHECKS, None]
                 cs = x[:, j, None, :] + (x[:, j + 1, None, :] - x[:, j, None, :]) * sk
                 gs = (plane_c[:, None, 2] + a[:, None] * (cs[..., 0] - plane_c[:, None, 0])
                       + b[:, None] * (cs[..., 1] - plane_c[:, None, 1]))

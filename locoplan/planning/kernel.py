@@ -307,6 +307,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     vh = dxy * 30.0 * sk * sk * (1 - sk) ** 2
                     vz = dz * 30.0 * s2 * s2 * (1 - s2) ** 2 * kk
                     vpk = max(vpk, math.sqrt(vh * vh + vz * vz))
+                    if k % 2 == 1 or k == 0 or k == _NS - 1:
+                        continue  # the HFE at horizon.SWING_CHECKS only
                     # the swing leg's HFE here, the hip moving linearly with the CoM
                     bh = sk * sk * sk * (10 - 15 * sk + 6 * sk * sk)
                     qx = feet[i, 0] + (fx - feet[i, 0]) * bh
