@@ -27,6 +27,13 @@ class Backend(str, Enum):
     ray = "ray"
 
 
+def _shipped_presets() -> list[str]:
+    """Names of the sweep presets shipped with locoplan (configs/sweep/*.yaml)."""
+    from locoplan.paths import configs_dir
+
+    return sorted(p.stem for p in (configs_dir() / "sweep").glob("*.yaml"))
+
+
 def _fail(exc: LocoplanError) -> typer.Exit:
     typer.echo(f"error: {exc.what}: {exc.message}", err=True)
     return typer.Exit(exc.exit_code)
@@ -76,8 +83,8 @@ def sweep(
     out: Annotated[Path | None, typer.Option(
         help="Output folder (default results/sweeps/NAME)")] = None,
     preset: Annotated[str | None, typer.Option(
-        help="A sweep from configs/sweep/: paper (coupled vs decoupled on stepping stones) or "
-             "gaps (success against gap width); OVERRIDES are added to it")] = None,
+        help="A sweep from configs/sweep/ (shipped: " + ", ".join(_shipped_presets())
+             + "; see each file's description); OVERRIDES are added to it")] = None,
     trial_fn: Annotated[str, typer.Option(
         help="The trial function, module:function or file.py:function (advanced)")
     ] = DEFAULT_TRIAL_FN,

@@ -84,11 +84,12 @@ def _sha256(path: str) -> str:
 
 
 def trial_tag(values: Mapping[str, Any], seed: int) -> str:
-    """A short readable folder prefix from the swept values, e.g. ``coupled_0.15-s3`` (a file
-    path contributes its name only: ``rubble10.png``)."""
-    parts = [re.sub(r"[^A-Za-z0-9.]+", "", Path(v).name if isinstance(v, str) and "/" in v
+    """A short readable folder prefix from the swept values, joined by '+', e.g.
+    ``coupled_fixed_T+0.15-s3`` (a file path contributes its name only: ``rubble10.png``;
+    characters other than letters, digits, '.', '_' and '-' are dropped)."""
+    parts = [re.sub(r"[^A-Za-z0-9._-]+", "", Path(v).name if isinstance(v, str) and "/" in v
                     else str(v)) for v in values.values()]
-    tag = "_".join(p for p in parts if p)[:40]
+    tag = "+".join(p for p in parts if p)[:48]
     return f"{tag}-s{int(seed)}" if tag else f"s{int(seed)}"
 
 
