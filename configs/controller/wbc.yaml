@@ -22,8 +22,8 @@ late_reach_down: 0.06    # [m] a late swing foot keeps reaching down this far (o
 late_reach_time: 0.15    # [s] ...over at most this long, then it is taken as landed (our choice)
 apex_window: [0.35, 0.65]  # normalized time of the swing apex: the window's start for a leg whose
                          # knee points forward (HyQ's hind legs), its end for one whose knee points
-                         # backward (planning/horizon.py apex_time); null: mid-swing (paper.md
-                         # section 7). Our choice: at mid-swing apexes a hind foot high ahead of
+                         # backward (planning/horizon.py apex_time); [0.5, 0.5]: mid-swing
+                         # (paper.md section 7). Our choice: at mid-swing apexes a hind foot high ahead of
                          # its hip, or a front foot high behind it, turned the HFE into its stop
                          # (8 of 10 paper_stones seeds); 0.3/0.7 lifted so fast that a flat-ground
                          # trial demanded 182 N m of a stance HFE

@@ -117,7 +117,7 @@ def _dquintic(s: NDArray) -> NDArray:
 
 
 def apex_time(knee_sign: float, window: tuple[float, float] | None) -> float:
-    """Normalized time of a swing's apex (control/swing.py): mid-swing without a window;
+    """Normalized time of a swing's apex (control/swing.py): mid-swing without a window (None);
     else the window's start for a leg whose knee points forward (HyQ's hind legs), its end
     for one whose knee points backward (the front legs). A knee-forward leg folds into its HFE
     stop with its foot high ahead of the hip, so it lifts early, behind the hip, and comes down
