@@ -1,9 +1,9 @@
 name: frontier
-started: '2026-12-16T16:59:15+00:00'
+started: '2026-12-16T19:30:08+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
-- gait.velocity=0.10,0.20,0.30,0.40,0.50
+- gait.velocity=0.20,0.25,0.30
 seeds: 10
 grid:
   base_overrides:
@@ -13,20 +13,18 @@ grid:
     - coupled
     - decoupled
     gait.velocity:
-    - 0.1
     - 0.2
+    - 0.25
     - 0.3
-    - 0.4
-    - 0.5
-  points: 10
-  trials: 100
+  points: 6
+  trials: 60
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+  commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
   dirty: false
 versions:
   python: 3.11.7
@@ -56,6 +54,7 @@ base_config:
     foot_radius: 0.02175
     torque_limit: 150.0
     leg_reach: 0.63
+    hfe_margin: 0.15
     nominal_q:
       lf:
       - -0.2
@@ -122,7 +121,7 @@ base_config:
       foothold:
       - 0.34
       - 0.28
-    foothold_rule: neutral
+    foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
@@ -192,6 +191,9 @@ base_config:
     attitude_follow: 1.0
     late_reach_down: 0.06
     late_reach_time: 0.15
+    apex_window:
+    - 0.35
+    - 0.65
     reflex_lift: 0.05
   seed: 0
   sim:
@@ -228,13 +230,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-16T16:01:22+00:00'
-  overrides:
-  - planner=coupled,decoupled
-  - terrain=paper_stones
-  - gait.velocity=0.10,0.20,0.30,0.40,0.50
-  seeds: 5
-  git:
-    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
-    dirty: false
+previous_runs: []

@@ -1,10 +1,10 @@
 name: ablation_gap25
-started: '2026-12-16T17:07:28+00:00'
+started: '2026-12-16T19:21:20+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=gap
 - terrain.gap_width=0.25
-seeds: 20
+seeds: 10
 grid:
   base_overrides:
   - terrain=gap
@@ -18,14 +18,14 @@ grid:
     - decoupled
     - decoupled_v1
   points: 6
-  trials: 120
+  trials: 60
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+  commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
   dirty: false
 versions:
   python: 3.11.7
@@ -55,6 +55,7 @@ base_config:
     foot_radius: 0.02175
     torque_limit: 150.0
     leg_reach: 0.63
+    hfe_margin: 0.15
     nominal_q:
       lf:
       - -0.2
@@ -121,7 +122,7 @@ base_config:
       foothold:
       - 0.34
       - 0.28
-    foothold_rule: neutral
+    foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
@@ -191,6 +192,9 @@ base_config:
     attitude_follow: 1.0
     late_reach_down: 0.06
     late_reach_time: 0.15
+    apex_window:
+    - 0.35
+    - 0.65
     reflex_lift: 0.05
   seed: 0
   sim:
@@ -227,13 +231,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-16T16:09:01+00:00'
-  overrides:
-  - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
-  - terrain=gap
-  - terrain.gap_width=0.25
-  seeds: 10
-  git:
-    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
-    dirty: false
+previous_runs: []

@@ -1,5 +1,5 @@
 name: ablation_paper_stones
-started: '2026-12-16T16:51:22+00:00'
+started: '2026-12-16T18:42:31+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=paper_stones
@@ -23,7 +23,7 @@ jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+  commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
   dirty: false
 versions:
   python: 3.11.7
@@ -53,6 +53,7 @@ base_config:
     foot_radius: 0.02175
     torque_limit: 150.0
     leg_reach: 0.63
+    hfe_margin: 0.15
     nominal_q:
       lf:
       - -0.2
@@ -119,7 +120,7 @@ base_config:
       foothold:
       - 0.34
       - 0.28
-    foothold_rule: neutral
+    foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
@@ -189,6 +190,9 @@ base_config:
     attitude_follow: 1.0
     late_reach_down: 0.06
     late_reach_time: 0.15
+    apex_window:
+    - 0.35
+    - 0.65
     reflex_lift: 0.05
   seed: 0
   sim:
@@ -225,12 +229,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-16T15:46:41+00:00'
-  overrides:
-  - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
-  - terrain=paper_stones
-  seeds: 10
-  git:
-    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
-    dirty: false
+previous_runs: []

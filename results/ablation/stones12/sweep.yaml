@@ -1,10 +1,10 @@
 name: ablation_stones12
-started: '2026-12-16T17:14:45+00:00'
+started: '2026-12-16T19:12:25+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=stepping_stones
 - terrain.pos_jitter=0.12
-seeds: 20
+seeds: 10
 grid:
   base_overrides:
   - terrain=stepping_stones
@@ -18,14 +18,14 @@ grid:
     - decoupled
     - decoupled_v1
   points: 6
-  trials: 120
+  trials: 60
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
+  commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
   dirty: false
 versions:
   python: 3.11.7
@@ -55,6 +55,7 @@ base_config:
     foot_radius: 0.02175
     torque_limit: 150.0
     leg_reach: 0.63
+    hfe_margin: 0.15
     nominal_q:
       lf:
       - -0.2
@@ -130,7 +131,7 @@ base_config:
       foothold:
       - 0.34
       - 0.28
-    foothold_rule: neutral
+    foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
@@ -200,6 +201,9 @@ base_config:
     attitude_follow: 1.0
     late_reach_down: 0.06
     late_reach_time: 0.15
+    apex_window:
+    - 0.35
+    - 0.65
     reflex_lift: 0.05
   seed: 0
   sim:
@@ -236,13 +240,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-16T16:25:23+00:00'
-  overrides:
-  - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
-  - terrain=stepping_stones
-  - terrain.pos_jitter=0.12
-  seeds: 10
-  git:
-    commit: a9a1b33081a63569a487e40cadd347c3b0b05bde
-    dirty: false
+previous_runs: []

@@ -1,38 +1,32 @@
-name: stones
-started: '2026-12-14T03:53:43+00:00'
+name: ablation_stairs
+started: '2026-12-16T19:38:27+00:00'
 overrides:
+- terrain=stairs
 - planner=coupled,decoupled
-- terrain=stepping_stones
-- terrain.pos_jitter=0.03,0.06,0.09,0.12
-seeds: 20
+seeds: 5
 grid:
   base_overrides:
-  - terrain=stepping_stones
+  - terrain=stairs
   swept:
     planner:
     - coupled
     - decoupled
-    terrain.pos_jitter:
-    - 0.03
-    - 0.06
-    - 0.09
-    - 0.12
-  points: 8
-  trials: 160
+  points: 2
+  trials: 10
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: 1fd825aee73724a995d81c193c10ffb278dffd6e
+  commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
   dirty: false
 versions:
   python: 3.11.7
   locoplan: 0.1.0
   numpy: 2.4.6
   scipy: 1.17.1
-  mujoco: 4.0.1
+  mujoco: 4.1.0
   pin: 4.1.0
   cma: 4.6.0
   piqp: 0.7.0
@@ -54,6 +48,8 @@ base_config:
     foot_site: '{leg}_foot'
     foot_radius: 0.02175
     torque_limit: 150.0
+    leg_reach: 0.63
+    hfe_margin: 0.15
     nominal_q:
       lf:
       - -0.2
@@ -72,27 +68,20 @@ base_config:
       - -0.75
       - 1.5
   terrain:
-    name: stepping_stones
+    name: stairs
     resolution: 0.02
     start:
     - 0.0
     - 0.0
     goal_x: null
-    hole_below: 0.05
+    hole_below: null
     width: 2.0
-    stone_size: 0.22
-    gap: 0.08
-    field_length: 1.2
-    lane_y: 0.32
-    pos_jitter: 0.03
-    yaw_jitter: 0.35
-    height_jitter: 0.02
-    pallet_size:
-    - 1.2
-    - 0.8
-    pallet_height: 0.24
-    stone_drop: 0.08
-    seed: null
+    first_step: 0.8
+    rise: 0.14
+    tread: 0.48
+    count: 3
+    direction: up
+    landing: 1.2
   gait:
     name: crawl
     sequence:
@@ -109,6 +98,11 @@ base_config:
   planner:
     name: coupled
     horizon: 6
+    free_durations: true
+    timing: null
+    energy_axes:
+    - 1.0
+    - 1.0
     stability_margin: 0.1
     stability_samples: 3
     bounds:
@@ -124,9 +118,11 @@ base_config:
       foothold:
       - 0.34
       - 0.28
-    foothold_lead: 0.5
+    foothold_rule: command
+    foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
+    swing_speed_max: 1.8
     pendulum_length:
     - 0.48
     - 0.64
@@ -144,6 +140,9 @@ base_config:
       holes: 10000.0
       stability: 10000.0
       pendulum: 10000.0
+      region: 10000.0
+      reach: 10000.0
+      swing_speed: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -153,14 +152,14 @@ base_config:
         duration: 0.6
         cop: 0.05
         foothold: 0.5
-      max_iter: 8
-      patience: 4
+      max_iter: 20
+      patience: 8
       tol_rel: 0.001
       diagonal: false
   controller:
     name: wbc
     rate: 250.0
-    friction: 0.7
+    friction: null
     fz_min: 10.0
     fz_max: 800.0
     force_reg: 0.0001
@@ -189,6 +188,9 @@ base_config:
     attitude_follow: 1.0
     late_reach_down: 0.06
     late_reach_time: 0.15
+    apex_window:
+    - 0.35
+    - 0.65
     reflex_lift: 0.05
   seed: 0
   sim:
@@ -199,6 +201,14 @@ base_config:
     init_rot_noise: 0.02
     fall_height: 0.3
     fall_angle: 0.6
+    friction: 0.7
+  scoring:
+    torque_tolerance_s: 0.02
+    joint_range_tolerance: 0.01
+    joint_speed_limit: 12.0
+    joint_speed_tolerance: 1.0
+    shank_contact_tolerance_s: 0.2
+    knee_radius: 0.06
   costmap:
     window: 0.12
     weights:

@@ -1,41 +1,34 @@
-name: speed
-started: '2026-12-14T03:37:59+00:00'
+name: ablation_gap30
+started: '2026-12-16T19:36:58+00:00'
 overrides:
+- terrain=gap
+- terrain.gap_width=0.30
 - planner=coupled,decoupled
-- terrain=stepping_stones
-- gait.velocity=0.10,0.15,0.20,0.25,0.30,0.35,0.40
-seeds: 20
+seeds: 5
 grid:
   base_overrides:
-  - terrain=stepping_stones
+  - terrain=gap
+  - terrain.gap_width=0.30
   swept:
     planner:
     - coupled
     - decoupled
-    gait.velocity:
-    - 0.1
-    - 0.15
-    - 0.2
-    - 0.25
-    - 0.3
-    - 0.35
-    - 0.4
-  points: 14
-  trials: 280
+  points: 2
+  trials: 10
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: 77625c71188a0168c05108f4caf55de1be2094a9
+  commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
   dirty: false
 versions:
   python: 3.11.7
   locoplan: 0.1.0
   numpy: 2.4.6
   scipy: 1.17.1
-  mujoco: 4.0.1
+  mujoco: 4.1.0
   pin: 4.1.0
   cma: 4.6.0
   piqp: 0.7.0
@@ -57,6 +50,8 @@ base_config:
     foot_site: '{leg}_foot'
     foot_radius: 0.02175
     torque_limit: 150.0
+    leg_reach: 0.63
+    hfe_margin: 0.15
     nominal_q:
       lf:
       - -0.2
@@ -75,27 +70,18 @@ base_config:
       - -0.75
       - 1.5
   terrain:
-    name: stepping_stones
+    name: gap
     resolution: 0.02
     start:
     - 0.0
     - 0.0
     goal_x: null
-    hole_below: 0.05
+    hole_below: -0.2
     width: 2.0
-    stone_size: 0.22
-    gap: 0.08
-    field_length: 1.2
-    lane_y: 0.32
-    pos_jitter: 0.03
-    yaw_jitter: 0.35
-    height_jitter: 0.02
-    pallet_size:
-    - 1.2
-    - 0.8
-    pallet_height: 0.24
-    stone_drop: 0.08
-    seed: null
+    gap_x: 0.8
+    gap_width: 0.3
+    depth: 0.5
+    far_side: 0.0
   gait:
     name: crawl
     sequence:
@@ -112,6 +98,11 @@ base_config:
   planner:
     name: coupled
     horizon: 6
+    free_durations: true
+    timing: null
+    energy_axes:
+    - 1.0
+    - 1.0
     stability_margin: 0.1
     stability_samples: 3
     bounds:
@@ -127,9 +118,11 @@ base_config:
       foothold:
       - 0.34
       - 0.28
-    foothold_lead: 0.5
+    foothold_rule: command
+    foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
+    swing_speed_max: 1.8
     pendulum_length:
     - 0.48
     - 0.64
@@ -147,6 +140,9 @@ base_config:
       holes: 10000.0
       stability: 10000.0
       pendulum: 10000.0
+      region: 10000.0
+      reach: 10000.0
+      swing_speed: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -156,14 +152,14 @@ base_config:
         duration: 0.6
         cop: 0.05
         foothold: 0.5
-      max_iter: 8
-      patience: 4
+      max_iter: 20
+      patience: 8
       tol_rel: 0.001
       diagonal: false
   controller:
     name: wbc
     rate: 250.0
-    friction: 0.7
+    friction: null
     fz_min: 10.0
     fz_max: 800.0
     force_reg: 0.0001
@@ -192,6 +188,9 @@ base_config:
     attitude_follow: 1.0
     late_reach_down: 0.06
     late_reach_time: 0.15
+    apex_window:
+    - 0.35
+    - 0.65
     reflex_lift: 0.05
   seed: 0
   sim:
@@ -202,6 +201,14 @@ base_config:
     init_rot_noise: 0.02
     fall_height: 0.3
     fall_angle: 0.6
+    friction: 0.7
+  scoring:
+    torque_tolerance_s: 0.02
+    joint_range_tolerance: 0.01
+    joint_speed_limit: 12.0
+    joint_speed_tolerance: 1.0
+    shank_contact_tolerance_s: 0.2
+    knee_radius: 0.06
   costmap:
     window: 0.12
     weights:
