@@ -50,10 +50,13 @@ def test_not_an_image(tmp_path):
     fails(cfg("image", path=str(path)), "notes.png", "expected a readable grayscale image")
 
 
-def test_multi_channel_image(tmp_path):
+def test_colour_image_with_unequal_channels(tmp_path):
     path = tmp_path / "rgb.png"
-    cv2.imwrite(str(path), np.zeros((60, 100, 3), np.uint8))
-    fails(cfg("image", path=str(path)), "rgb.png", "single-channel")
+    img = np.zeros((60, 100, 3), np.uint8)
+    img[10, 10, 2] = 7  # one red pixel: not a grey map
+    cv2.imwrite(str(path), img)
+    fails(cfg("image", path=str(path)), "rgb.png", "colour channels differ")
+
 
 
 def test_three_d_array(tmp_path):

@@ -50,6 +50,21 @@ def test_orientation_top_row_is_largest_y_columns_along_x(tmp_path):
     assert hm.height(9 * RES, (H - 1 - 10) * RES) == pytest.approx(-0.1)
 
 
+@pytest.mark.parametrize("channels", [3, 4])
+def test_equal_channel_rgb_and_rgba_read_as_their_grey(tmp_path, channels):
+    """Elevation maps saved as RGB(A) with three equal channels load as the grey image does."""
+    grey = asymmetric_image(np.uint8)
+    cv2.imwrite(str(tmp_path / "grey.png"), grey)
+    col = np.repeat(grey[:, :, None], channels, axis=2)
+    if channels == 4:
+        col[:, :, 3] = 255  # opaque alpha, ignored
+    cv2.imwrite(str(tmp_path / "colour.png"), col)
+    a = load(tmp_path / "grey.png", z_min=-0.1, z_max=0.2)
+    b = load(tmp_path / "colour.png", z_min=-0.1, z_max=0.2)
+    np.testing.assert_array_equal(a.z, b.z)
+    assert b.height(0.05, (H - 1) * RES - 0.05) == pytest.approx(0.2)
+
+
 def test_eight_bit_scaling_and_default_start_goal(tmp_path):
     img = np.tile((np.arange(W) * 255 // (W - 1)).astype(np.uint8), (H, 1))  # rises along x
     path = tmp_path / "ramp8.png"

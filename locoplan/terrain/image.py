@@ -99,6 +99,15 @@ def read_heights(path: Path, z_min: float, z_max: float) -> np.ndarray:
     if img is None:
         raise TerrainError(what, "expected a readable grayscale image (8- or 16-bit PNG) or a "
                            ".npy of heights; OpenCV could not decode it")
+    if img.ndim == 3 and img.shape[2] in (3, 4):
+        # RGB(A) with three equal colour channels (how several elevation-map tools save grey):
+        # the grey value; alpha is ignored. Unequal channels are not heights.
+        col = img[:, :, :3]
+        if not (np.array_equal(col[:, :, 0], col[:, :, 1])
+                and np.array_equal(col[:, :, 0], col[:, :, 2])):
+            raise TerrainError(what, "expected a grayscale image, or RGB/RGBA with three equal "
+                               "colour channels; its colour channels differ")
+        img = np.ascontiguousarray(col[:, :, 0])
     if img.ndim != 2:
         raise TerrainError(what, f"expected a single-channel (grayscale) image, got "
                            f"{img.shape[2] if img.ndim == 3 else img.shape} channels")
