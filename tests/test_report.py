@@ -127,3 +127,15 @@ def test_the_paper_scoring_reasons_are_counted(tmp_path):
     c, d = rows["coupled"], rows["decoupled"]
     assert (c["n_torque_limit"], c["n_joint_limit"], c["successes"]) == ("2", "1", "1")
     assert (d["n_torque_limit"], d["n_joint_limit"]) == ("0", "0")  # a column even when unseen
+
+
+def test_the_paper_figures_are_printed_only_beside_the_terrains_the_paper_measured():
+    from locoplan.experiment.report import paper_line
+
+    gap = paper_line({"gap"})
+    assert "gap 12.76 vs 9.0" in gap and "pallet" not in gap and "ICRA" not in gap
+    stones = paper_line({"paper_stones"})
+    assert "stepping stones 11.16 vs 6.29" in stones and "90 %" in stones
+    assert paper_line({"image"}) is None and paper_line({"flat", "ramp"}) is None
+    both = paper_line({"stairs", "gap", "flat"})
+    assert "stairs" in both and "gap" in both and "pallet" not in both

@@ -27,6 +27,31 @@ FAILURES = ("fell", "stepped_in_gap", "torque_limit", "joint_limit", "timeout", 
 # The paper's figures (reference/paper.md section 8): T-RO Table I, simulation, speed [cm/s].
 PAPER_SPEEDS_CMPS = (("stepping stones", 11.16, 6.29), ("pallet", 9.23, 6.92),
                      ("stairs", 12.79, 11.26), ("gap", 12.76, 9.00))
+# Which of those a terrain generator's sweep is comparable to (others: none is printed).
+PAPER_TERRAINS = {"paper_stones": "stepping stones", "stepping_stones": "stepping stones",
+                  "pallet": "pallet", "stairs": "stairs", "gap": "gap"}
+
+
+def paper_line(terrains: set[str]) -> str | None:
+    """The paper's coupled-vs-decoupled figures for the terrains a sweep ran on, or None when
+    none of them is one the paper measured (an image, flat ground, a ramp)."""
+    kinds = {PAPER_TERRAINS[t] for t in terrains if t in PAPER_TERRAINS}
+    rows = [(t, c, d) for t, c, d in PAPER_SPEEDS_CMPS if t in kinds]
+    if not rows:
+        return None
+    text = "; ".join(f"{t} {c} vs {d} (ratio {c / d:.2f})" for t, c, d in rows)
+    line = f"Paper (T-RO Table I, simulation, cm/s, coupled vs decoupled): {text}."
+    if "stepping stones" in kinds:
+        line += " ICRA 2017: stepping stones 90 % vs W15's 60 % (+30 points)."
+    return line
+
+
+def sweep_terrains(meta: dict, df) -> set[str]:
+    """Terrain generator names of a sweep: the swept ``terrain`` column, else the base config's."""
+    if "terrain" in getattr(df, "columns", ()):
+        return {str(t) for t in df["terrain"].dropna().unique()}
+    name = ((meta.get("base_config") or {}).get("terrain") or {}).get("name")
+    return {str(name)} if name else set()
 
 
 def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
@@ -217,16 +242,16 @@ def write_report(sweep_dir: Path, out: Path | None = None) -> Path:
              ("Success rate over all trials (error, crashed and timeout count as failures); "
               "speed over successful trials."), "", md_table(summary), ""]
     if not comp.empty:
-        paper = "; ".join(f"{t} {c} vs {d} (ratio {c / d:.2f})" for t, c, d in PAPER_SPEEDS_CMPS)
+        paper = paper_line(sweep_terrains(meta, df))
         c, d = comp.attrs["pair"]
         names = "" if (c, d) == ("coupled", "decoupled") else f" (coupled: `{c}`, decoupled: `{d}`)"
         lines += ["## Coupled versus decoupled", "",
                   (f"success_points: coupled minus decoupled success rate [percentage points]; "
                    f"speed_ratio: coupled / decoupled mean speed of successful trials{names}."),
                   "",
-                  md_table(comp), "",
-                  (f"Paper (T-RO Table I, simulation, cm/s, coupled vs decoupled): {paper}. "
-                   "ICRA 2017: stepping stones 90 % vs W15's 60 % (+30 points)."), ""]
+                  md_table(comp), ""]
+        if paper:
+            lines += [paper, ""]
     bad = df[df["status"] != "ok"] if "status" in df else df.iloc[:0]
     if len(bad):
         lines += ["## Trials that did not finish cleanly", ""]
