@@ -1,10 +1,10 @@
 name: ablation_stones12
-started: '2026-12-16T19:12:25+00:00'
+started: '2026-12-16T20:12:08+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=stepping_stones
 - terrain.pos_jitter=0.12
-seeds: 10
+seeds: 20
 grid:
   base_overrides:
   - terrain=stepping_stones
@@ -18,14 +18,14 @@ grid:
     - decoupled
     - decoupled_v1
   points: 6
-  trials: 60
+  trials: 120
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
 timeout_s: 900.0
 retries: 0
 git:
-  commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
+  commit: 04a9f0527be9b755ef451cd3c748056f25f0c89e
   dirty: false
 versions:
   python: 3.11.7
@@ -240,4 +240,13 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs: []
+previous_runs:
+- started: '2026-12-16T19:12:25+00:00'
+  overrides:
+  - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
+  - terrain=stepping_stones
+  - terrain.pos_jitter=0.12
+  seeds: 10
+  git:
+    commit: d9d4c822d2c95f64bd91fd9f5cd8671782f57c37
+    dirty: false
