@@ -20,29 +20,33 @@ from locoplan.planning.horizon import (
 from locoplan.robot.model import load_robot
 
 
-def test_leg_stretch_is_the_hfe_to_foot_distance_of_mujoco_kinematics():
+def _random_leg_poses(seed: int, per_leg: int = 20):
+    """(robot, leg, q, foot relative to the HAA axis, foot to HFE distance) of random poses of
+    HyQ in MuJoCo: the walking workspace (legs pointing down, the foot further from the HAA
+    axis than the HFE joint), within 0.6 rad of the nominal posture, inside the ranges; the base
+    at the identity, so the trunk frame is the world frame."""
     robot = load_robot(compose_config([]).robot)
     m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
     d = mujoco.MjData(m)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(seed)
     for leg in robot.legs:
         haa = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_haa_joint")
         hfe = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")
-        qadr = robot.leg_index[leg].qpos
-        for _ in range(20):
+        lo, hi = m.jnt_range[[haa, hfe, hfe + 1]].T
+        for _ in range(per_leg):
             d.qpos[:] = m.qpos0
             d.qpos[3:7] = [1, 0, 0, 0]
-            lo, hi = m.jnt_range[[haa, hfe, hfe + 1]].T
-            # the walking workspace (legs pointing down, the foot further from the HAA axis
-            # than the HFE joint): within 0.6 rad of the nominal posture, inside the ranges
-            q0 = robot.nominal_q[leg]
-            d.qpos[qadr] = np.clip(q0 + rng.uniform(-0.6, 0.6, 3), lo, hi)
+            q = np.clip(robot.nominal_q[leg] + rng.uniform(-0.6, 0.6, 3), lo, hi)
+            d.qpos[robot.leg_index[leg].qpos] = q
             mujoco.mj_kinematics(m, d)
             foot = d.site_xpos[robot.leg_index[leg].site]
-            rel = foot - d.xanchor[haa]  # trunk frame = world frame here (identity base)
-            expected = np.linalg.norm(foot - d.xanchor[hfe])
-            got = leg_stretch(rel[None, :2], rel[None, 2], robot.hfe_offset)[0]
-            assert abs(got - expected) < 1e-6  # [m]
+            yield robot, leg, q, foot - d.xanchor[haa], np.linalg.norm(foot - d.xanchor[hfe])
+
+
+def test_leg_stretch_is_the_hfe_to_foot_distance_of_mujoco_kinematics():
+    for robot, _, _, rel, expected in _random_leg_poses(0):
+        got = leg_stretch(rel[None, :2], rel[None, 2], robot.hfe_offset)[0]
+        assert abs(got - expected) < 1e-6  # [m]
 
 
 def test_swing_peak_speed_matches_the_executed_swing():
@@ -62,24 +66,10 @@ def test_swing_peak_speed_matches_the_executed_swing():
 def test_hfe_angle_is_the_hfe_joint_of_mujoco_kinematics():
     """The planar inverse kinematics recovers the HFE angle MuJoCo was given (HAA at any angle
     in the walking workspace), with the knee's orientation taken from the nominal posture."""
-    robot = load_robot(compose_config([]).robot)
-    m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
-    d = mujoco.MjData(m)
-    rng = np.random.default_rng(2)
-    for leg in robot.legs:
-        haa = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_haa_joint")
-        qadr = robot.leg_index[leg].qpos
-        lo, hi = m.jnt_range[[haa, haa + 1, haa + 2]].T
-        for _ in range(20):
-            d.qpos[:] = m.qpos0
-            d.qpos[3:7] = [1, 0, 0, 0]
-            q = np.clip(robot.nominal_q[leg] + rng.uniform(-0.6, 0.6, 3), lo, hi)
-            d.qpos[qadr] = q
-            mujoco.mj_kinematics(m, d)
-            rel = d.site_xpos[robot.leg_index[leg].site] - d.xanchor[haa]
-            got = hfe_angle(rel[None, :2], rel[None, 2], robot.hfe_offset, robot.thigh,
-                            robot.shank, robot.knee_sign[leg])[0]
-            assert abs(got - q[1]) < 1e-6, (leg, q)
+    for robot, leg, q, rel, _ in _random_leg_poses(2):
+        got = hfe_angle(rel[None, :2], rel[None, 2], robot.hfe_offset, robot.thigh,
+                        robot.shank, robot.knee_sign[leg])[0]
+        assert abs(got - q[1]) < 1e-6, (leg, q)
 
 
 def test_swing_points_and_speed_follow_the_executed_swing_with_a_moved_apex():

@@ -19,7 +19,7 @@ from locoplan.control.attitude import (
 from locoplan.control.swing import quintic, swing_reference
 from locoplan.control.wbc import Reference
 from locoplan.planning import support
-from locoplan.planning.horizon import apex_time
+from locoplan.planning.horizon import apex_time, apex_window
 from locoplan.planning.plan import Phase
 
 
@@ -51,9 +51,7 @@ class PhaseExecutor:
         self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
         self.apex = 0.0
         self.s_apex = 0.5  # normalized time of the swing's apex
-        # [lo, hi] of the apex time (null: mid-swing, paper.md section 7) (our choice)
-        aw = ccfg.get("apex_window")
-        self.apex_window = None if aw is None else (float(aw[0]), float(aw[1]))
+        self.apex_window = apex_window(ccfg)  # (lo, hi) of the apex time (horizon.apex_time)
         self.touched_at: float | None = None  # early touch-down time of the swing foot [s]
         # Late touch-down: past the phase end a swing foot keeps reaching down this far [m]
         # over this long [s]; step reflex: a foot that hits something early in its swing lifts

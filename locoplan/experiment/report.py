@@ -48,7 +48,7 @@ def paper_line(terrains: set[str]) -> str | None:
 
 def sweep_terrains(meta: dict, df) -> set[str]:
     """Terrain generator names of a sweep: the swept ``terrain`` column, else the base config's."""
-    if "terrain" in getattr(df, "columns", ()):
+    if "terrain" in df.columns:
         return {str(t) for t in df["terrain"].dropna().unique()}
     name = ((meta.get("base_config") or {}).get("terrain") or {}).get("name")
     return {str(name)} if name else set()

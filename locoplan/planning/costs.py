@@ -113,20 +113,17 @@ def region(excess: NDArray) -> NDArray:
     return excess.sum(axis=1)
 
 
-def reach(distance: NDArray, reach_max: float, hfe_excess: NDArray | None = None,
-          swing_hfe: NDArray | None = None) -> NDArray:
+def reach(distance: NDArray, reach_max: float, hfe_excess: NDArray,
+          swing_hfe: NDArray) -> NDArray:
     """Soft constraint (ours): how far [m] the feet on the ground, at both ends of each phase,
     lie outside their legs' workspace, summed (P, H, 2, 4) -> (P,): the hip-to-foot distances
     over the leg's reach (a leg stretched further hits its knee stop), plus the HFE angles
     outside their ranges as the knee's arc (a foot far ahead of a compressed hind leg, or
     behind a front one, turns the HFE into its stop), plus each swing leg's deepest HFE excess
     along its swing path (P, S)."""
-    e = np.maximum(distance - reach_max, 0.0).reshape(len(distance), -1).sum(axis=1)
-    if hfe_excess is not None:
-        e = e + hfe_excess.reshape(len(hfe_excess), -1).sum(axis=1)
-    if swing_hfe is not None:
-        e = e + swing_hfe.sum(axis=1)
-    return e
+    P = len(distance)
+    return (np.maximum(distance - reach_max, 0.0).reshape(P, -1).sum(axis=1)
+            + hfe_excess.reshape(P, -1).sum(axis=1) + swing_hfe.sum(axis=1))
 
 
 def swing_speed(speed: NDArray, v_max: float) -> NDArray:

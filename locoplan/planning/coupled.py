@@ -18,18 +18,17 @@ from numpy.typing import NDArray
 from locoplan.errors import ConfigError
 from locoplan.planning import cart_table, costs, kernel, support
 from locoplan.planning.gait import Gait
-from locoplan.planning.horizon import CCW, HorizonModel, Trajectory, neutral_lead, rot2
+from locoplan.planning.horizon import (
+    CCW,
+    HorizonModel,
+    Trajectory,
+    apex_window,
+    neutral_lead,
+    rot2,
+)
 from locoplan.planning.optimizer import CMASettings, minimize
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Boxes, Layout, make_layout
-
-
-def apex_window(cfg) -> tuple[float, float] | None:
-    """controller.apex_window (the executed swings' apex times, horizon.apex_time), which the
-    planner's swing terms model."""
-    aw = cfg.controller.get("apex_window")
-    return None if aw is None else (float(aw[0]), float(aw[1]))
-
 
 FOOTHOLD_RULES = ("command", "neutral", "paper")
 """planner.foothold_rule values (see :class:`~locoplan.planning.horizon.HorizonModel`)."""
@@ -97,7 +96,7 @@ class CoupledPlanner:
         self.model = HorizonModel(robot, heightmap, gait, rule, bool(pc.lateral_from_path),
                                   int(pc.stability_samples), self.boxes.foothold,
                                   (float(pc.energy_axes[0]), float(pc.energy_axes[1])),
-                                  apex_window(cfg))
+                                  apex_window(cfg.controller))
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
 

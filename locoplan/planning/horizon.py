@@ -127,6 +127,13 @@ def apex_time(knee_sign: float, window: tuple[float, float] | None) -> float:
     return float(window[0] if knee_sign < 0 else window[1])
 
 
+def apex_window(ccfg) -> tuple[float, float] | None:
+    """controller.apex_window as (lo, hi), or None (mid-swing): read once for the executor and
+    for the planner's model of the executed swing."""
+    aw = ccfg.get("apex_window")
+    return None if aw is None else (float(aw[0]), float(aw[1]))
+
+
 def _z_profile(up: NDArray, down: NDArray, s_apex: float):
     """Height above the lift-off (..., S) and its derivative in s of the executed swing."""
     s = SWING_SAMPLES
@@ -244,9 +251,8 @@ class HorizonModel:
         self.apex_s = np.array([apex_time(sg, apex_window) for sg in self.knee_sign])
         self.gait = gait
         self.h_nom = float(robot.com_height)
-        self.neutral = foothold_rule in ("neutral", "command")
-        self.command_speed = foothold_rule == "command"
         self.rule_code = {"paper": 0, "neutral": 1, "command": 2}[foothold_rule]
+        self.neutral = self.rule_code > 0
         self.offsets = {leg: np.asarray(robot.nominal_feet[leg][:2], float) for leg in CCW}
         self.lateral_from_path = lateral_from_path
         self.s = np.linspace(0.0, 1.0, max(2, int(samples)))
@@ -326,7 +332,7 @@ class HorizonModel:
                 xe = x[:, j + 1]
                 rule = xe + self.offsets[leg] @ R.T  # the foothold rule's point (P, 2)
                 if self.neutral:
-                    speed = (np.full(P, self.gait.velocity) if self.command_speed
+                    speed = (np.full(P, self.gait.velocity) if self.rule_code == 2
                              else v[:, j + 1] @ heading)
                     lead = neutral_lead(speed, stance_time[:, j])
                     rule = rule + lead[:, None] * heading

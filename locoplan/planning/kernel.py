@@ -71,6 +71,16 @@ _NS = 17  # swing speed samples, as horizon.SWING_SAMPLES
 
 
 @njit(cache=True, inline="always")
+def _hfe_out(u, r, d, l1, l2, lo, hi, sign):
+    """HFE angle outside [lo, hi] as the knee's arc [m] of a foot u along and r down the leg's
+    plane, d from the HFE (horizon.hfe_excess)."""
+    dd = max(d, 1e-9)
+    ca = min(max((l1 * l1 + dd * dd - l2 * l2) / (2.0 * l1 * dd), -1.0), 1.0)
+    th = math.atan2(-u, r) + sign * math.acos(ca)
+    return l1 * (max(lo - th, 0.0) + max(th - hi, 0.0))
+
+
+@njit(cache=True, inline="always")
 def _reach_excess(feet, hips, R, cx, cy, mx, my, mz, sa, sb, reach_max, hfe, l1, l2):
     """Summed excess over reach_max [m] of the four legs' stretch (horizon.leg_stretch) plus
     their HFE angles outside their ranges as the knee's arc (horizon.hfe_excess)."""
@@ -86,13 +96,7 @@ def _reach_excess(feet, hips, R, cx, cy, mx, my, mz, sa, sb, reach_max, hfe, l1,
         d = math.sqrt(u * u + r * r)
         if d > reach_max:
             e += d - reach_max
-        dd = max(d, 1e-9)
-        ca = min(max((l1 * l1 + dd * dd - l2 * l2) / (2.0 * l1 * dd), -1.0), 1.0)
-        th = math.atan2(-u, r) + hips[f, 5] * math.acos(ca)
-        if th < hips[f, 3]:
-            e += l1 * (hips[f, 3] - th)
-        if th > hips[f, 4]:
-            e += l1 * (th - hips[f, 4])
+        e += _hfe_out(u, r, d, l1, l2, hips[f, 3], hips[f, 4], hips[f, 5])
     return e
 
 
@@ -321,11 +325,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     uu = ddx * R[0, 0] + ddy * R[1, 0]
                     ww = ddx * R[0, 1] + ddy * R[1, 1]
                     rr = max(math.sqrt(ww * ww + ddz * ddz) - hfe, 0.0)
-                    dd = max(math.sqrt(uu * uu + rr * rr), 1e-9)
-                    ca = min(max((l1 * l1 + dd * dd - l2 * l2) / (2.0 * l1 * dd), -1.0), 1.0)
-                    th = math.atan2(-uu, rr) + hips[i, 5] * math.acos(ca)
-                    ex = l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0))
-                    hmax = max(hmax, ex)
+                    hmax = max(hmax, _hfe_out(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2,
+                                              hips[i, 3], hips[i, 4], hips[i, 5]))
                 e_reach += hmax
                 vpk /= Tj
                 if vpk > v_swing:

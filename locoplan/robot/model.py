@@ -62,10 +62,10 @@ class RobotModel:
     hips: dict[str, NDArray]
     hfe_offset: float
     leg_reach: float
-    thigh: float = 0.35
-    shank: float = 0.346
-    hfe_range: dict[str, NDArray] | None = None
-    knee_sign: dict[str, float] | None = None
+    thigh: float
+    shank: float
+    hfe_range: dict[str, NDArray]
+    knee_sign: dict[str, float]
 
     @property
     def com_height(self) -> float:
