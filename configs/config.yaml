@@ -6,6 +6,7 @@ defaults:
   - gait: crawl
   - planner: coupled
   - controller: wbc
+  - errors: none               # map, state, actuation and world errors (issue 13): off
   - _self_
 
 seed: 0                 # trial seed: initial-state perturbation, terrain jitter, CMA-ES

@@ -35,7 +35,7 @@ def _unique(paths: list[Path]) -> list[Path]:
     return list(dict.fromkeys(paths))
 
 
-CONFIG_GROUPS = ("robot", "terrain", "gait", "planner", "controller", "sweep")
+CONFIG_GROUPS = ("robot", "terrain", "gait", "planner", "controller", "errors", "sweep")
 """Folders that make a ./configs a locoplan one (the scenario's groups and sweep presets)."""
 
 
