@@ -100,6 +100,50 @@ def objective_throughput(overrides: list[str], plans: list, seconds: float = 1.0
     return out
 
 
+SWEEP_TRIAL = ("terrain=flat", "sim.max_time=3.0")
+"""The trials of the sweep bench: real trials (planner, controller, MuJoCo), 2 s of walking."""
+
+
+def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL) -> dict[str, float]:
+    """A real sweep of ``trials`` trials run with 1 job and with 2, one after the other.
+
+    sweep_overhead_s_per_trial: (the 1-job sweep's wall time less the trials' own wall times,
+    as run_trial measured them) per trial [s]: process start, imports, validation, writing.
+    sweep_speedup_2_jobs: the 1-job wall time over the 2-job one (2 at most on 2 free cores).
+    """
+    import io
+    import shutil
+    import tempfile
+
+    from locoplan.experiment import store
+    from locoplan.experiment.sweep import run_sweep
+
+    out: dict[str, float] = {}
+    root = Path(tempfile.mkdtemp(prefix="locoplan-bench-"))
+    try:
+        for jobs in (1, 2):
+            folder = root / f"jobs{jobs}"
+            t0 = time.perf_counter()
+            run_sweep(list(overrides), f"bench{jobs}", trials, out_dir=folder, jobs=jobs,
+                      progress=io.StringIO())
+            wall = time.perf_counter() - t0
+            recs = store.load_records(folder)
+            if len(recs) != trials or any(r.get("status") != "ok" for r in recs):
+                raise RuntimeError(f"sweep bench: {len(recs)} of {trials} trials ok in {folder}")
+            out[f"sweep_wall_s_{jobs}_job{'s' if jobs > 1 else ''}"] = wall
+            if jobs == 1:
+                trial_wall = sum(float(r["wall_time_s"]) for r in recs)
+                out["sweep_trial_wall_s"] = trial_wall
+                out["sweep_overhead_s_per_trial"] = (wall - trial_wall) / trials
+        out["sweep_speedup_2_jobs"] = out["sweep_wall_s_1_job"] / out["sweep_wall_s_2_jobs"]
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    print(f"sweep of {trials} trials: {out['sweep_wall_s_1_job']:.1f} s on 1 job, "
+          f"{out['sweep_wall_s_2_jobs']:.1f} s on 2 ({out['sweep_speedup_2_jobs']:.2f}x); "
+          f"overhead {out['sweep_overhead_s_per_trial']:.2f} s per trial")
+    return out
+
+
 def bench_planners(out_dir: str | Path | None = None, terrain: str = "paper_stones",
                    seed: int = 0) -> dict[str, Any]:
     """Run the benchmark, print a table, write bench.json into out_dir (if given)."""

@@ -17,7 +17,7 @@ from typing import Annotated
 
 import typer
 
-from locoplan.errors import LocoplanError
+from locoplan.errors import ConfigError, LocoplanError
 
 app = typer.Typer(
     add_completion=False,
@@ -139,25 +139,48 @@ def _in_fresh_dir(out_dir: Path, work, cfg, to_yaml) -> dict:
 @app.command()
 def bench(
     out: Annotated[Path | None, typer.Option(help="Folder for bench.json")] = None,
-    sim_seconds: Annotated[float, typer.Option(help="Simulated seconds of the loop bench")] = 10.0,
+    sim_seconds: Annotated[float, typer.Option(help="Simulated seconds of each loop bench")] = 10.0,
+    sweep_trials: Annotated[int, typer.Option(
+        help="Trials of the sweep-scaling bench (run on 1 job, then 2); 0 skips it")] = 8,
 ) -> None:
-    """Benchmarks: closed-loop real-time factor and controller time per tick; replan times."""
+    """Benchmarks: closed loop (default scenario and flat ground: real-time factor, tick time
+    and its split), replan times and objective throughput, sweep overhead and scaling."""
     from locoplan.experiment.bench_loop import bench_loop
     from locoplan.outdir import check_out_dir, make_dirs
 
     try:
+        if sim_seconds <= 0:
+            raise ConfigError(f"--sim-seconds {sim_seconds}", "expected a positive number")
+        if sweep_trials < 0:
+            raise ConfigError(f"--sweep-trials {sweep_trials}", "expected an integer >= 0")
         if out is not None:  # before minutes of benchmarking, not after
             check_out_dir(out, f"--out '{out}'")
-        res = {"closed_loop": bench_loop(sim_seconds)}
+        loop = bench_loop(sim_seconds, overrides=(), endless=False)
+        flat = bench_loop(sim_seconds)
+        res: dict = {
+            "real_time_factor": loop["real_time_factor"],
+            "real_time_factor_flat": flat["real_time_factor"],
+            "tick_us_p50": loop["tick_us_p50"], "tick_us_p95": loop["tick_us_p95"],
+            "tick_split_us": loop["split_us_per_tick"],
+        }
         try:
-            from locoplan.bench import bench_planners
+            from locoplan.bench import bench_planners, sweep_scaling
         except ImportError:
             bench_planners = None
         if bench_planners is not None:
-            res["planners"] = bench_planners()
+            planners = bench_planners()
+            c = planners["coupled"]
+            res.update(objective_evals_per_s=c["objective_evals_per_s"],
+                       replan_ms_p50=c["median_ms"], replan_ms_p95=c["p95_ms"])
+            if sweep_trials:
+                res.update(sweep_scaling(sweep_trials))
+            res["planners"] = planners
+        res["closed_loop"] = {"default": loop, "flat": flat}
         if out is not None:
             make_dirs(out, f"--out '{out}'")
-            (out / "bench.json").write_text(json.dumps(res, indent=2, default=float))
+            from locoplan.experiment.store import atomic_write_text
+
+            atomic_write_text(out / "bench.json", json.dumps(res, indent=2, default=float))
     except LocoplanError as exc:
         raise fail(exc) from None
 

@@ -59,3 +59,21 @@ def test_kernel_terms_are_every_numpy_term():
     planner, (pb, _) = _problems(["terrain=flat"])
     _, terms = planner.evaluate(pb.u0[None], pb, np.zeros(1))
     assert set(terms) == set(kernel.TERMS)
+
+
+@pytest.mark.parametrize("variant", [["planner=coupled"], ["planner=decoupled"]],
+                         ids=lambda v: "-".join(v))
+def test_motion_only_rollout_is_the_full_rollouts_motion(variant):
+    """simulate(costs=False), which plans are built from, moves exactly as the full rollout
+    (bitwise), so the shortcut cannot change a plan."""
+    planner, pbs = _problems(["terrain=gap", *variant])
+    rng = np.random.default_rng(3)
+    for pb in pbs:
+        z0 = pb.layout.scale(pb.u0)
+        u, _ = pb.layout.unscale(z0 + rng.normal(0, 1.0, (8, len(z0))), pb.u0)
+        full, motion = planner.simulate(u, pb), planner.simulate(u, pb, costs=False)
+        for name in ("T", "com0", "vel0", "cop0", "dp", "com_end", "vel_end", "height",
+                     "travel", "footholds", "feet", "region"):
+            np.testing.assert_array_equal(getattr(motion, name), getattr(full, name),
+                                          err_msg=name)
+        assert motion.reach is None and motion.cop_margin is None

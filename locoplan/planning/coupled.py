@@ -180,10 +180,11 @@ class CoupledPlanner:
                            dtype=i64),
         )
 
-    def simulate(self, u: NDArray, pb: Problem) -> Trajectory:
-        """S(U) of parameter vectors u (P, n)."""
+    def simulate(self, u: NDArray, pb: Problem, costs: bool = True) -> Trajectory:
+        """S(U) of parameter vectors u (P, n); costs=False: the motion only (see
+        :meth:`HorizonModel.simulate`)."""
         return self.model.simulate(u, pb.layout, pb.state, pb.fixed_footholds, pb.xi_ref,
-                                   pb.anchors)
+                                   pb.anchors, costs=costs)
 
     def evaluate(self, u: NDArray, pb: Problem, excess: NDArray | None = None
                  ) -> tuple[NDArray, dict[str, NDArray]]:
@@ -326,7 +327,7 @@ class CoupledPlanner:
         sw = np.flatnonzero(layout.df_idx[:, 0] >= 0)
         if len(sw) == 0:
             return pb
-        fh = self.simulate(pb.u0[None, :], pb).footholds[0, :, :2]  # (S, 2) world
+        fh = self.simulate(pb.u0[None, :], pb, costs=False).footholds[0, :, :2]  # (S, 2) world
         R = rot2(pb.state.yaw)
         rule = fh - pb.u0[layout.df_idx[sw]] @ R.T  # the guess's foothold rule points
         off = costs.best_offsets(self.cm, self.hm, rule, self.boxes.foothold,
@@ -395,9 +396,12 @@ class CoupledPlanner:
 
     def to_plan(self, u: NDArray, pb: Problem, ms: float, res) -> PhasePlan:
         """The PhasePlan of one parameter vector u (n,)."""
-        # one rollout of u (row 0) and of the initial guess (row 1, for what CMA-ES changed)
-        traj = self.simulate(np.stack([u, pb.u0]), pb)
-        terms = self.terms(traj, pb)
+        # one rollout of u (row 0) and of the initial guess (row 1, for what CMA-ES changed);
+        # the cost terms of u from the compiled objective (== the numpy terms to 1e-9,
+        # tests/test_kernel.py), without its box term: u is inside its box
+        traj = self.simulate(np.stack([u, pb.u0]), pb, costs=False)
+        _, out = kernel.objective(u[None, :], np.zeros(1), self.kernel_problem(pb))
+        terms = {k: out[:, i] for i, k in enumerate(kernel.TERMS) if k != "box"}
         total = sum(self.weights.get(k, 0.0) * val for k, val in terms.items())
         layout, state = pb.layout, pb.state
         phases, t, s = [], float(state.t), 0

@@ -273,8 +273,10 @@ class HorizonModel:
 
     def simulate(self, u: NDArray, layout: Layout, state: PlanState,
                  fixed_footholds: NDArray | None = None, xi_ref: NDArray | None = None,
-                 anchors: NDArray | None = None) -> Trajectory:
-        """Roll out u (P, n). fixed_footholds (H, 2) [m]: world footholds (decoupled planner)
+                 anchors: NDArray | None = None, costs: bool = True) -> Trajectory:
+        """Roll out u (P, n). costs=False: the motion only (T, CoM, CoP, feet, footholds,
+        height); the fields only cost terms read (energy, margins, reach, swing checks) are None.
+        The motion is computed by the same operations either way (bitwise the same). fixed_footholds (H, 2) [m]: world footholds (decoupled planner)
         used instead of CoM + offset + df for the swing phases (rows of stance phases unused).
         anchors (H, 2) [m]: world points the foothold shifts df are relative to (one per swing,
         the same for every candidate), instead of each candidate's own rule point; the rule
@@ -349,6 +351,8 @@ class HorizonModel:
                 region[:, j] = np.sqrt((np.maximum(rel - self.half_region, 0.0) ** 2).sum(-1))
                 feet[:, j + 1, i, :2] = xy
                 feet[:, j + 1, i, 2] = self.hm.height(xy[:, 0], xy[:, 1])
+                if not costs:
+                    continue
                 swing_speed[:, j] = swing_peak_speed(feet[:, j, i], feet[:, j + 1, i], T[:, j],
                                                      self.gait.step_height, self.apex_s[i])
                 # the swing leg's HFE along its path, the hip moving linearly with the CoM
@@ -363,6 +367,8 @@ class HorizonModel:
                                 self.thigh, self.shank, self.hfe_lo[i], self.hfe_hi[i],
                                 self.knee_sign[i])
                 swing_hfe[:, j] = ex.max(axis=-1)
+            if not costs:
+                continue
             for end, (cj, fk) in enumerate(((x[:, j], fj), (x[:, j + 1], feet[:, j + 1]))):
                 ground = plane_c[:, 2] + a * (cj[:, 0] - plane_c[:, 0]) + b * (cj[:, 1] - plane_c[:, 1])
                 hxy = cj[:, None, :] + self.hips_rel[None, :, :2] @ R.T
@@ -374,8 +380,18 @@ class HorizonModel:
                                                 self.knee_sign)
         # Everything below is batched over all phases at once.
         x0, p0 = x[:, :-1], p[:, :-1]
-        energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w, self.energy_axes)
         h = self.h_nom + ((x0 - p0) * slope).sum(-1)
+        swings = [j for j, leg in enumerate(layout.swing_leg) if leg is not None]
+        fh = feet[:, [j + 1 for j in swings], [CCW.index(layout.swing_leg[j]) for j in swings]]
+        if not costs:
+            return Trajectory(
+                T=T, t_end=np.cumsum(T, axis=1), com0=x0, vel0=v[:, :-1], cop0=p0, dp=dp,
+                com_end=x[:, 1:], vel_end=v[:, 1:], height=h, energy=None,
+                travel=(x[:, 1:] - x[:, :1]) @ heading, footholds=fh, cop_margin=None,
+                pend_length=None, dcm_margin=None, feet=feet[:, :-1], region=region[:, swings],
+                reach=None, hfe_excess=None, swing_speed=None, swing_hfe=None,
+            )
+        energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w, self.energy_axes)
         dxe = x[:, 1:] - p[:, 1:]
         he = self.h_nom + (dxe * slope).sum(-1)
         pend = np.stack([np.sqrt(((x0 - p0) ** 2).sum(-1) + h * h),
@@ -389,8 +405,6 @@ class HorizonModel:
         xi = x[:, -1] + v[:, -1] / w[:, -1:]
         last = feet[:, -1, :, :2]
         dcm_margin = batch_distance(last, np.roll(last, -1, axis=1), xi[:, None, :])[:, 0]
-        swings = [j for j, leg in enumerate(layout.swing_leg) if leg is not None]
-        fh = feet[:, [j + 1 for j in swings], [CCW.index(layout.swing_leg[j]) for j in swings]]
         return Trajectory(
             T=T, t_end=np.cumsum(T, axis=1), com0=x0, vel0=v[:, :-1], cop0=p0, dp=dp,
             com_end=x[:, 1:], vel_end=v[:, 1:], height=h, energy=energy,

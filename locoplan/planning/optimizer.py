@@ -12,9 +12,35 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import cma
 import numpy as np
 from numpy.typing import NDArray
+
+
+def _import_cma():
+    """``import cma`` without the optional modules it tries at import time and locoplan never
+    uses: scipy.stats (for cma's surrogate models' Kendall tau; cma falls back to its own) and
+    matplotlib.pyplot (for cma's plotting). They made ``import cma`` take 1.4 s of a trial
+    process's start (issue 12); blocked, cma imports in a fraction of that. Modules already
+    imported are left alone, and the block is lifted at once: a later ``import scipy.stats``
+    or ``import matplotlib.pyplot`` works as usual."""
+    import sys
+    import warnings
+
+    blocked = [m for m in ("scipy.stats", "matplotlib.pyplot") if m not in sys.modules]
+    for m in blocked:
+        sys.modules[m] = None  # type: ignore[assignment]  # makes ``import m`` raise ImportError
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # cma warns that it could not import matplotlib
+            import cma
+    finally:
+        for m in blocked:
+            if sys.modules.get(m, 0) is None:
+                del sys.modules[m]
+    return cma
+
+
+cma = _import_cma()
 
 NONFINITE_COST = 1e30
 """Objective value given to a candidate whose cost is NaN or infinite."""
@@ -58,6 +84,12 @@ class Result:
     history: list[tuple[int, float]] = field(default_factory=list)
 
 
+_EVALUATED_OPTIONS: dict[tuple, dict] = {}
+"""cma's options as its first start evaluated them, per (dimension, settings): passed back as
+values, a start skips cma's evaluation of their default expressions (3-4 ms a replan; the same
+numbers, tests/test_optimizer.py). Only the seeded sampler and the per-variable steps change."""
+
+
 def minimize(
     objective: Callable[[NDArray], NDArray],
     z0: NDArray,
@@ -83,9 +115,15 @@ def minimize(
         "tolflatfitness": 10**6,  # plateaus of the cost map are normal; the stall rule decides
         "CMA_diagonal": bool(settings.diagonal),
     }
+    key = (len(z0), settings)
+    if key in _EVALUATED_OPTIONS:  # cma evaluates and checks its ~100 options at every start
+        opts = {**_EVALUATED_OPTIONS[key], "randn": opts["randn"]}
     if stds is not None:
         opts["CMA_stds"] = list(np.asarray(stds, dtype=float))
     es = cma.CMAEvolutionStrategy(z0, settings.sigma0, opts)
+    if key not in _EVALUATED_OPTIONS:
+        _EVALUATED_OPTIONS[key] = {k: v for k, v in es.opts.items()
+                                   if k not in ("randn", "CMA_stds")}
     best_z = z0.copy()
     best_f = float(objective(z0[None, :])[0])
     evals = 1
