@@ -1,8 +1,12 @@
 """Run trials in isolated worker processes: locally (a pool of J at a time) or as Ray tasks.
 
-Every attempt of every trial is a fresh ``python`` process (:func:`run_isolated`), on both
-backends, so that a trial that raises, segfaults, is killed by a signal or hangs past its timeout
-costs that trial only. The worker writes its result to a file; the parent classifies the outcome:
+Every attempt of every trial is its own process (:func:`run_isolated`), on both backends, so
+that a trial that raises, segfaults, is killed by a signal or hangs past its timeout costs that
+trial only. The processes are forked from a server (multiprocessing's ``forkserver``, one per
+sweep process or Ray worker) that has already imported locoplan, MuJoCo, cma and the compiled
+planner kernels: a trial starts in milliseconds, not the seconds those imports take. When the
+sweep dies the server exits and the kernel kills its trials (PR_SET_PDEATHSIG). The worker
+writes its result to a file; the parent classifies the outcome:
 
 =========  ==========================================================================
 status     meaning
@@ -19,7 +23,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
 import sys
 import tempfile
 import threading
@@ -40,11 +43,51 @@ RETRIED = ("error", "crashed")
 INTERRUPTS = ("SIGINT", "SIGTERM", "SIGHUP")
 LOG_TAIL_BYTES = 64_000
 TRACEBACK_LINES = 15
-_BOOT = (
-    "import json,sys;s=json.load(open(sys.argv[1]));"
-    "sys.path[:0]=[p for p in s['sys_path'] if p not in sys.path];"
-    "from locoplan.experiment.executors import worker_main;worker_main(s)"
-)
+PRELOAD = ("locoplan.experiment.trial", "locoplan.experiment.warm")
+"""Modules the fork server imports once for all trials (warm: the compiled kernels loaded)."""
+_FORK = None
+
+
+def _fork_context():
+    """The multiprocessing context whose processes fork from the preloaded server."""
+    global _FORK
+    if _FORK is None:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(list(PRELOAD))
+        _FORK = ctx
+    return _FORK
+
+
+def _forked_worker(spec_path: str, log_path: str, env: dict[str, str], cwd: str) -> None:
+    """Body of a forked worker: the sweep's environment and working directory as they are now
+    (the server holds those of its own start), its output into the trial's log, then
+    :func:`worker_main`. Variables read only when a library is imported (e.g.
+    OPENBLAS_NUM_THREADS) keep the server's values."""
+    from multiprocessing import forkserver
+
+    # A forked process holds the server's "alive" pipe (so that it could fork more itself):
+    # closed, the server's life is the sweep's alone, and the worker's (PR_SET_PDEATHSIG) the
+    # server's: a sweep killed by SIGKILL leaves no process behind.
+    alive = getattr(forkserver._forkserver, "_forkserver_alive_fd", None)
+    if alive is not None:
+        os.close(alive)
+        forkserver._forkserver._forkserver_alive_fd = None
+    os.environ.clear()
+    os.environ.update(env)
+    os.chdir(cwd)
+    fd = os.open(log_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    os.dup2(fd, 1)
+    os.dup2(fd, 2)
+    os.close(fd)
+    spec = json.loads(Path(spec_path).read_text(encoding="utf-8"))
+    sys.path[:0] = [p for p in spec["sys_path"] if p not in sys.path]
+    worker_main(spec)
+    sys.stdout.flush()
+    sys.stderr.flush()
 
 
 @dataclass(frozen=True)
@@ -74,20 +117,22 @@ class LiveProcesses:
     """The worker processes running now, so that an interrupted sweep can kill them and start
     no more (``stopped``)."""
 
-    procs: set[subprocess.Popen] = field(default_factory=set)
+    procs: set[Any] = field(default_factory=set)
     lock: threading.Lock = field(default_factory=threading.Lock)
     stopped: bool = False
 
-    def start(self, args: list[str], **kwargs: Any) -> subprocess.Popen | None:
-        """Start a worker, or return None once :meth:`kill_all` has been called."""
+    def start(self, target: Callable[..., None], *args: Any) -> Any:
+        """Start a forked worker running target(*args) (a multiprocessing Process), or return
+        None once :meth:`kill_all` has been called."""
         with self.lock:
             if self.stopped:
                 return None
-            p = subprocess.Popen(args, **kwargs)
+            p = _fork_context().Process(target=target, args=args, daemon=False)
+            p.start()
             self.procs.add(p)
             return p
 
-    def discard(self, p: subprocess.Popen) -> None:
+    def discard(self, p: Any) -> None:
         with self.lock:
             self.procs.discard(p)
 
@@ -95,7 +140,7 @@ class LiveProcesses:
         with self.lock:
             self.stopped = True
             for p in self.procs:
-                if p.poll() is None:
+                if p.exitcode is None:
                     p.kill()
 
 
@@ -128,7 +173,8 @@ def resolve_trial_fn(spec: str) -> Callable[..., Any]:
 
 
 def _set_parent_death_signal(parent_pid: int) -> None:
-    """On Linux, have the kernel SIGKILL this worker when its parent dies (no orphaned trials)."""
+    """On Linux, have the kernel SIGKILL this worker when its parent (the fork server, which
+    exits with the sweep) dies: no orphaned trials."""
     if not sys.platform.startswith("linux"):
         return
     import ctypes
@@ -145,7 +191,7 @@ def worker_main(spec: dict[str, Any]) -> None:
     """Entry point of a worker process: run the trial function, write its result file, exit."""
     import faulthandler
 
-    _set_parent_death_signal(int(spec["parent_pid"]))
+    _set_parent_death_signal(int(spec.get("parent_pid") or os.getppid()))
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # ignored stays ignored (nohup, &)
         signal.signal(signal.SIGINT, signal.SIG_DFL)
     faulthandler.enable()
@@ -180,7 +226,11 @@ def _tail(path: Path, n_bytes: int = LOG_TAIL_BYTES) -> str:
 
 def _classify(rc: int, timed_out: bool, result: dict | None, log: str,
               timeout_s: float | None) -> dict[str, Any]:
-    log_tail = "\n".join(log.rstrip().splitlines()[-TRACEBACK_LINES:])
+    lines = log.rstrip().splitlines()
+    # faulthandler's headline ("Fatal Python error: Segmentation fault") above the stack it
+    # dumps, which in a forked worker is deeper than the tail kept
+    fatal = [ln for ln in lines[:-TRACEBACK_LINES] if ln.startswith("Fatal Python error")]
+    log_tail = "\n".join(fatal[-1:] + lines[-TRACEBACK_LINES:])
     if timed_out:
         return {"status": "timeout", "success": False, "reason": "timeout",
                 "error": f"killed after {timeout_s:g} s (--timeout)"}
@@ -211,24 +261,25 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
         (tmp / "config.yaml").write_text(task.config_yaml, encoding="utf-8")
         spec = {"trial_fn": task.trial_fn, "config": str(tmp / "config.yaml"),
                 "out_dir": str(out_dir), "result": str(tmp / "result.json"),
-                "sys_path": list(task.sys_path), "parent_pid": os.getpid()}
+                "sys_path": list(task.sys_path), "parent_pid": None}
         (tmp / "spec.json").write_text(json.dumps(spec), encoding="utf-8")
         t0 = time.monotonic()
         timed_out = False
-        with open(tmp / "log.txt", "wb") as log:
-            live = live if live is not None else LiveProcesses()
-            proc = live.start([sys.executable, "-c", _BOOT, str(tmp / "spec.json")],
-                              stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
-            if proc is None:
-                return Outcome(task.trial_id, {"status": "interrupted"})
-            try:
-                rc = proc.wait(timeout=task.timeout_s)
-            except subprocess.TimeoutExpired:
+        live = live if live is not None else LiveProcesses()
+        proc = live.start(_forked_worker, str(tmp / "spec.json"), str(tmp / "log.txt"),
+                          dict(os.environ), os.getcwd())
+        if proc is None:
+            return Outcome(task.trial_id, {"status": "interrupted"})
+        try:
+            proc.join(timeout=task.timeout_s)
+            if proc.exitcode is None:
                 proc.kill()
-                rc = proc.wait()
+                proc.join()
                 timed_out = True
-            finally:
-                live.discard(proc)
+            rc = int(proc.exitcode)
+        finally:
+            live.discard(proc)
+            proc.close()
         elapsed = time.monotonic() - t0
         try:
             result = json.loads((tmp / "result.json").read_text(encoding="utf-8"))
