@@ -1,20 +1,30 @@
 """Terrains from files: a grayscale PNG (8- or 16-bit) or a ``.npy`` of heights in metres.
 
-Orientation: the file is the terrain seen from above. Columns run along +x (the walking
-direction), the top row is the largest y, and the world origin (0, 0) is the centre of the
-bottom-left pixel; pixel (row r, column c) of an H-row file sits at
-``x = c * resolution``, ``y = (H - 1 - r) * resolution``. A ``.npy`` is read the same way (row 0
-is the far, largest-y edge), so a PNG and the array ``cv2.imread`` gives of it agree.
+Orientation: the file is the terrain seen from above. ``forward`` says which image direction is
++x (the walking direction): ``right`` (the default: columns run along +x, the top row is the
+largest y), ``up``, ``left`` or ``down``; +y is 90 degrees counter-clockwise from +x seen from
+above (``forward: up``: +y points to the image's left). The array is turned so that the
+HeightMap's columns run along +x. ``origin`` places the world origin (0, 0): ``corner`` (the
+default) at the centre of the pixel with the smallest x and y (the bottom-left one for
+``forward: right``), so turned pixel (row r, column c) of an H-row image sits at
+``x = c * resolution``, ``y = (H - 1 - r) * resolution``; ``center`` at the map's centre. ``start``
+is given in that frame (null: 0.6 m from the rear edge, centred in y, for ``corner``; (0, 0), the
+map centre, for ``center``); the goal is ``goal_x`` or ``start_x + goal_distance`` (not both). A
+``.npy`` is read like an image (row 0 is the top), so a PNG and the array ``cv2.imread`` gives of it
+agree. JPEG is refused: its lossy compression changes heights by several levels around every edge.
 
 Heights: an image pixel p becomes ``z_min + p / p_max * (z_max - z_min)`` with p_max = 255 or
 65535 (the file is read unchanged, no colour conversion); a ``.npy`` holds metres (z_min, z_max
-unused). Keys may also come from a sidecar ``<stem>.yaml`` beside the file; a key given on the
-command line (listed in ``explicit_keys``) beats the sidecar, which beats the config defaults.
+unused). ``hole_below`` null derives the hole threshold from the map (:func:`derive_hole_below`);
+``none`` means no holes. Keys may also come from a sidecar ``<stem>.yaml`` beside the file; a key
+given on the command line (listed in ``explicit_keys``) beats the sidecar, which beats the config
+defaults.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -25,9 +35,14 @@ from locoplan.paths import terrain_search_dirs
 from locoplan.terrain import validate as v
 from locoplan.terrain.heightmap import HeightMap
 
-SIDECAR_KEYS = ("resolution", "z_min", "z_max", "start", "goal_x", "hole_below")
+SIDECAR_KEYS = ("resolution", "z_min", "z_max", "forward", "origin", "start", "goal_x",
+                "goal_distance", "hole_below", "hole_depth")
 START_INSET = 0.6
-"""[m] default start: this far from the left edge, centred in y (our choice: half a pallet)."""
+"""[m] default start: this far from the rear edge, centred in y (our choice: half a pallet)."""
+FORWARD_TURNS = {"right": 0, "up": -1, "left": 2, "down": 1}
+"""``forward`` -> quarter turns (np.rot90's k, counter-clockwise) that bring +x to the right."""
+ORIGINS = ("corner", "center")
+JPEG_MAGIC = b"\xff\xd8\xff"
 
 
 def resolve_path(raw: Any) -> Path:
@@ -95,6 +110,15 @@ def read_heights(path: Path, z_min: float, z_max: float) -> np.ndarray:
         return v.check_grid(arr, what)
     import cv2
 
+    try:
+        with path.open("rb") as fh:
+            magic = fh.read(len(JPEG_MAGIC))
+    except OSError as exc:
+        raise TerrainError(what, f"expected a readable file: {exc.strerror or exc}") from None
+    if magic == JPEG_MAGIC or path.suffix.lower() in (".jpg", ".jpeg"):
+        raise TerrainError(what, "expected a PNG or a .npy, not a JPEG: its lossy compression "
+                           "changes heights by several levels around every edge (save the "
+                           "source heights as a 16-bit PNG or a .npy)")
     img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if img is None:
         raise TerrainError(what, "expected a readable grayscale image (8- or 16-bit PNG) or a "
@@ -119,6 +143,46 @@ def read_heights(path: Path, z_min: float, z_max: float) -> np.ndarray:
     return z_min + img.astype(np.float64) * ((z_max - z_min) / p_max)
 
 
+def ground_level(hm: HeightMap, x: float, y: float) -> float:
+    """[m] the ground a standing robot centred on (x, y) has: the median height under its trunk
+    centre and its four nominal feet (clamped onto the map)."""
+    pts = np.array(((0.0, 0.0), *v.NOMINAL_FEET)) + (x, y)
+    return float(np.median(hm.height(pts[:, 0], pts[:, 1])))
+
+
+def derive_hole_below(hm: HeightMap, depth: float) -> float | None:
+    """The hole threshold [m] that follows from the map when ``hole_below`` is not given.
+
+    Rule: ground more than ``depth`` below both the start's and the goal's ground level
+    (:func:`ground_level`) is a hole: no foothold of a course that starts and ends on its
+    walking surfaces lies that far below both (a course down stairs ends at their bottom, one
+    up them starts there). The threshold is put in the middle of the empty height band around
+    ``min(start, goal level) - depth``: halfway between the highest cell below it and the lowest
+    cell above, so that a foot touching the rim's slope or sinking a little is classed as it
+    would be on the nodes. ``None`` (no holes) when no cell lies that deep: steps, stairs, ramps
+    and rough ground within ``depth`` of their ends have none.
+    """
+    sx, sy = hm.start
+    cut = min(ground_level(hm, sx, sy), ground_level(hm, hm.goal_x, sy)) - depth
+    z = hm.z.ravel()
+    below, above = z[z < cut], z[z >= cut]
+    if below.size == 0:
+        return None
+    return float((below.max() + above.min()) / 2) if above.size else cut
+
+
+def _hole_key(value: Any) -> float | str | None:
+    """``hole_below``: a height [m], null (derive from the map) or "none" (no holes)."""
+    if isinstance(value, str) and value.strip().lower() == "none":
+        return "none"
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TerrainError(f"{v.key('hole_below')} {value!r}", "expected a height [m], null "
+                           "(derived from the map) or none (no holes)")
+    return v.number(value, v.key("hole_below"))
+
+
 def image(cfg: Mapping[str, Any], rng: np.random.Generator,
           explicit_keys: set[str] | None = None) -> HeightMap:
     """Load ``terrain.path`` (with its sidecar) as an unvalidated-start HeightMap."""
@@ -127,16 +191,43 @@ def image(cfg: Mapping[str, Any], rng: np.random.Generator,
     res = v.number(keys.get("resolution"), v.key("resolution"), positive=True)
     z_min = v.number(keys.get("z_min"), v.key("z_min"))
     z_max = v.number(keys.get("z_max"), v.key("z_max"))
-    hole = v.optional_number(keys.get("hole_below"), v.key("hole_below"))
+    forward = v.choice(keys.get("forward", "right"), v.key("forward"), tuple(FORWARD_TURNS))
+    origin_at = v.choice(keys.get("origin", "corner"), v.key("origin"), ORIGINS)
+    hole = _hole_key(keys.get("hole_below"))
+    depth = v.number(keys.get("hole_depth", 0.12), v.key("hole_depth"), positive=True)
     z = read_heights(path, z_min, z_max)
+    z = np.rot90(z, FORWARD_TURNS[forward])  # columns along +x, row 0 = largest y
     v.check_extent(z.shape, res, f"{v.key('path')} '{path}'")
     z = np.flipud(z)  # row 0 = smallest y
     ny, nx = z.shape
+    half = ((nx - 1) * res / 2, (ny - 1) * res / 2)
+    origin = (0.0, 0.0) if origin_at == "corner" else (-half[0], -half[1])
     raw_start = keys.get("start")
-    start = ((START_INSET, (ny - 1) * res / 2) if raw_start is None
-             else v.xy(raw_start, v.key("start")))
+    if raw_start is not None:
+        start = v.xy(raw_start, v.key("start"))
+    elif origin_at == "corner":
+        start = (START_INSET, half[1])
+    else:
+        start = (0.0, 0.0)
     goal = v.optional_number(keys.get("goal_x"), v.key("goal_x"))
+    dist = v.optional_number(keys.get("goal_distance"), v.key("goal_distance"))
+    x_max = origin[0] + (nx - 1) * res
+    if dist is not None:
+        if goal is not None:
+            raise TerrainError(f"{v.key('goal_distance')} {dist}", f"expected either goal_x "
+                               f"({goal}) or goal_distance, not both (set the other to null)")
+        if dist <= 0:
+            raise TerrainError(f"{v.key('goal_distance')} {dist}", "expected a positive "
+                               "distance [m] ahead of the start")
+        goal = start[0] + dist
+        if goal > x_max + 1e-9:
+            raise TerrainError(f"{v.key('goal_distance')} {dist}", f"expected a goal on the map:"
+                               f" start x {start[0]:.3f} + {dist} = {goal:.3f} m is past its "
+                               f"far edge x {x_max:.3f} m (forward: {forward})")
     if goal is None:
-        goal = (nx - 1) * res - START_INSET
-    return HeightMap(z=z, resolution=res, origin=(0.0, 0.0), start=start, goal_x=goal,
-                     hole_below=hole, name=f"image:{path.name}")
+        goal = x_max - START_INSET
+    hm = HeightMap(z=z, resolution=res, origin=origin, start=start, goal_x=goal,
+                   hole_below=None, name=f"image:{path.name}")
+    if hole is None:
+        hole = derive_hole_below(hm, depth)
+    return replace(hm, hole_below=None if hole == "none" else hole)
