@@ -48,7 +48,8 @@ scoring:
 
 # Terrain cost map (paper.md section 5); the planner reads it through the terrain's CostMap.
 costmap:
-  window: 0.12          # [m] side of the square window (odd cells: 7 at 2 cm) (authors' value)
+  window: 0.12          # [m] side of the square window (authors' value): the nodes within
+                        #   +-window/2 of the cell, at any resolution (7 cells at 2 cm, 3 at 4 cm)
   weights: {height_deviation: 1.0, slope: 1.0, curvature: 1.0}   # combined, normalized (our choice)
   height_deviation: {flat: 0.01, max: 0.06}   # [m] RMS deviation from the window mean: log-barrier
                                               #   f_flat, f_max (authors' values)

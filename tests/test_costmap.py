@@ -166,3 +166,28 @@ def test_picture_is_written(tmp_path):
     out = write_terrain_picture(CostMap(hm, CFG), tmp_path / "run" / "terrain.png")
     img = cv2.imread(str(out))
     assert img is not None and img.shape[1] > img.shape[0] > 100
+
+
+def test_window_cells_are_the_nodes_within_half_the_window():
+    from locoplan.terrain.costmap import window_cells
+
+    assert [window_cells(0.12, r) for r in (0.01, 0.02, 0.03, 0.04, 0.05)] == [13, 7, 5, 3, 3]
+    assert window_cells(0.12, 0.2) == 3  # never less than 3
+
+
+@pytest.mark.parametrize("x0", [0.88, 0.90])  # stone edges on the 4 cm nodes, or between
+def test_a_20cm_stone_has_the_same_safe_area_at_2_and_4_cm(x0):
+    """The window is metres, not cells: a 20 cm stone keeps the same zero-cost square (its top
+    shrunk by half the 0.12 m window: 8 cm) within one 4 cm cell at 0.02 and 0.04 m/cell."""
+    fx, fy = np.meshgrid(np.arange(0.7, 1.3, 0.002), np.arange(0.3, 0.9, 0.002))
+    spans = {}
+    for res in (0.02, 0.04):
+        xs, ys = np.meshgrid(np.arange(0, 2.0 + 1e-9, res), np.arange(0, 1.2 + 1e-9, res))
+        top = ((xs >= x0 - 1e-9) & (xs <= x0 + 0.2 + 1e-9)
+               & (ys >= 0.48 - 1e-9) & (ys <= 0.68 + 1e-9))
+        hm = HeightMap(z=np.where(top, 0.1, 0.0), resolution=res, hole_below=0.05)
+        safe = CostMap(hm, CFG, foot_radius=0.02175).cost(fx, fy) < 1e-6
+        assert safe.any(), f"a 20 cm stone at {res} m/cell has no safe point"
+        spans[res] = (np.ptp(fx[safe]), np.ptp(fy[safe]))
+    assert spans[0.02] == pytest.approx((0.08, 0.08), abs=0.003)  # the top less the window
+    assert spans[0.04] == pytest.approx(spans[0.02], abs=0.04 + 0.003)

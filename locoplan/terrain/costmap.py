@@ -3,8 +3,9 @@
 Features per grid cell, each mapped onto [0, 1] by :func:`log_barrier` and combined with the
 config weights into ``total = sum(w_f * T_f) / sum(w_f)`` (0 safest, 1 worst):
 
-- ``height_deviation`` [m]: RMS deviation of the heights in a square window (side ``window``,
-  rounded to an odd number of cells) from the window mean. The authors used the mean absolute
+- ``height_deviation`` [m]: RMS deviation of the heights in a square window (side ``window``
+  [m]: the nodes within +-window/2 of the cell, :func:`window_cells`, so the same ground at any
+  resolution) from the window mean. The authors used the mean absolute
   deviation; the RMS is its O(1)-per-cell analogue (two box filters), equal for a two-level step
   at the edge and never smaller. It is 0 exactly where the window holds one level.
 - ``slope`` [rad]: angle of the surface normal from vertical, from 3x3 Sobel gradients.
@@ -87,6 +88,14 @@ def parse_costmap_config(cfg: Any) -> dict[str, Any]:
     return out
 
 
+def window_cells(window: float, resolution: float) -> int:
+    """Odd side [cells] of the square window of ``window`` [m] at ``resolution`` [m/cell]: the
+    grid nodes within +-window/2 of the centre, i.e. the odd count whose pixels cover nearest
+    ``window`` (ties: the larger), at least 3. The same ground at any resolution: 0.12 m is 7
+    cells at 0.02 m (+-0.06 m), 3 at 0.04 m (+-0.04 m; 5 would reach 0.08 m), 13 at 0.01 m."""
+    return 2 * max(1, math.floor(window / (2 * resolution) + 1e-6)) + 1
+
+
 def edge_distance(z: np.ndarray, resolution: float, edge_step: float) -> NDArray[np.float32]:
     """Distance [m] from every node of the height grid z to the nearest edge node: a node
     with one of its 8 neighbours more than ``edge_step`` [m] lower (the last node of a top before
@@ -121,8 +130,8 @@ class CostMap:
         p = parse_costmap_config(costmap_cfg)
         hm = heightmap
         res = hm.resolution
-        a = max(1, int(p["window"] / (2 * res) + 0.5))
-        k = 2 * a + 1
+        k = window_cells(p["window"], res)
+        a = k // 2
         # float32 throughout (speed); centring keeps E[z^2] - E[z]^2 accurate to ~1e-4 m
         z = hm.z.astype(np.float32)
         z -= np.float32(np.mean(z, dtype=np.float64))
