@@ -72,7 +72,9 @@ def plan(
 
             out_dir = _out_dir(out)
             res = _in_fresh_dir(out_dir, plan_only, cfg, to_yaml)
-            typer.echo(f"planned {res['footholds']} footholds -> {out_dir}")
+            _warn_holes(res)
+            typer.echo(f"planned {res['footholds']} footholds, reached: "
+                       f"{str(res['reached']).lower()} ({res['detail']}) -> {out_dir}")
             return
         from locoplan.experiment.trial import Scenario, run_trial
 
@@ -87,6 +89,7 @@ def plan(
             return res
 
         res = _in_fresh_dir(out_dir, work, cfg, to_yaml)
+        _warn_holes(res)
         typer.echo(_summary(res, out_dir, float(cfg.sim.settle_time)))
         if video:  # after the trial's files are in out_dir: a failed render leaves them intact
             from locoplan.sim.video import render_trial_video
@@ -94,6 +97,15 @@ def plan(
             typer.echo(f"video -> {render_trial_video(out_dir)}")
     except LocoplanError as exc:
         raise fail(exc) from None
+
+
+def _warn_holes(res: dict) -> None:
+    """One stderr line when the plan put a foothold in a hole (trial.json / plan.json say so)."""
+    from locoplan.planning.rollout import hole_warning
+
+    line = hole_warning(res)
+    if line:
+        typer.echo(line, err=True)
 
 
 def _out_dir(out: Path | None) -> Path:

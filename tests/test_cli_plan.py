@@ -26,8 +26,10 @@ def test_trial_writes_its_files(tmp_path):
         assert (out / f).is_file(), f
     res = json.loads((out / "trial.json").read_text())
     for key in ("success", "reason", "distance_m", "sim_time_s", "mean_velocity_mps",
-                "wall_time_s", "real_time_factor", "planning_ms_p50", "planning_ms_p95", "seed"):
+                "wall_time_s", "real_time_factor", "planning_ms_p50", "planning_ms_p95", "seed",
+                "foothold_in_hole", "foothold_in_hole_at"):
         assert key in res
+    assert res["foothold_in_hole"] == 0 and res["foothold_in_hole_at"] == []
     assert res["seed"] == 3 and res["reason"] == "timeout"  # 4 s is too short to reach 3 m
     # the printed time is the walking time, the one mean_velocity_mps is over (no 1 s settle)
     walking = res["sim_time_s"] - 1.0
@@ -105,7 +107,27 @@ def test_no_sim_writes_the_plan_and_counts_its_footholds(tmp_path):
         "config.yaml", "plan.json", "plan.png"]
     n = len(json.loads((tmp_path / "run" / "plan.json").read_text())["footholds"])
     assert n > 0
-    assert r.stdout.strip() == f"planned {n} footholds -> run"  # it said 0
+    assert r.stdout.strip().startswith(f"planned {n} footholds, reached: true (")  # it said 0
+    assert r.stdout.strip().endswith(") -> run") and r.stderr == ""
+
+
+def test_no_sim_plan_with_footholds_in_a_gap_is_not_reached_and_warns(tmp_path):
+    """The nominal planner ignores the terrain: on the 25 cm gap (x 0.80-1.05 m) some of its
+    footholds land on the gap floor. The CoM still passes the goal, but the plan is not reached,
+    plan.json lists them, and stderr warns once."""
+    r = _plan("terrain=gap", "planner=nominal", "--no-sim", "--out", "run", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    rec = json.loads((tmp_path / "run" / "plan.json").read_text())
+    in_gap = [f for f in rec["footholds"] if 0.8 - 1e-6 < f["x"] < 1.05 - 1e-6]
+    assert in_gap, "the scenario should put a nominal foothold in the gap"
+    s = rec["summary"]
+    assert s["reached"] is False and "in a hole" in s["detail"]
+    assert s["foothold_in_hole"] == len(in_gap)
+    assert s["foothold_in_hole_at"][0][:2] == pytest.approx([in_gap[0]["x"], in_gap[0]["y"]],
+                                                            abs=1e-3)
+    assert "reached: false" in r.stdout
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"warning: {len(in_gap)} planned foothold")
 
 
 @pytest.mark.parametrize("command", [[], ["plan"], ["sweep"], ["report"], ["bench"]])

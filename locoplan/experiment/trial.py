@@ -21,7 +21,7 @@ from locoplan.experiment.outcome import OutcomeMonitor
 from locoplan.planning.factory import make_planner
 from locoplan.planning.gait import gait_from_config
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
-from locoplan.planning.rollout import first_support_point
+from locoplan.planning.rollout import first_support_point, footholds_in_holes
 from locoplan.robot.model import load_robot
 from locoplan.sim.mujoco_sim import Simulation, SimulationDiverged
 from locoplan.terrain import CostMap, build_heightmap
@@ -188,6 +188,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "foothold_error_mean_m": float(np.mean(foothold_err)) if foothold_err else float("nan"),
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
         "step_reflexes": ex.reflexes,
+        **footholds_in_holes(hm, plans),  # planned footholds on hole ground (a planning fault)
         **monitor.summary(),
         "seed": int(cfg.seed),
     }

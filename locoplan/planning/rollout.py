@@ -71,6 +71,30 @@ def edge_clearance(heightmap, x: NDArray, y: NDArray, radius: float = 0.1) -> ND
     return np.maximum(out, 0.0)
 
 
+HOLE_EXAMPLES = 3
+"""How many footholds in holes trial.json and plan.json list by position."""
+
+
+def footholds_in_holes(heightmap, plans: list[PhasePlan]) -> dict[str, Any]:
+    """The executed phases' planned footholds whose ground is a hole (``is_hole``): their count
+    ``foothold_in_hole`` and the first few ``foothold_in_hole_at`` ([x, y, z] [m], 3 decimals)."""
+    fh = np.array([p.current.foothold for p in plans if p.current.foothold is not None],
+                  dtype=float).reshape(-1, 3)
+    bad = fh[heightmap.is_hole(fh[:, 0], fh[:, 1])] if len(fh) else fh
+    return {"foothold_in_hole": len(bad),
+            "foothold_in_hole_at": np.round(bad[:HOLE_EXAMPLES], 3).tolist()}
+
+
+def hole_warning(holes: dict[str, Any]) -> str | None:
+    """The one stderr line for footholds in holes, or None when there are none."""
+    n = holes["foothold_in_hole"]
+    if not n:
+        return None
+    at = ", ".join(f"({x:.2f}, {y:.2f})" for x, y, _ in holes["foothold_in_hole_at"])
+    return (f"warning: {n} planned foothold{'s' if n > 1 else ''} in a hole (ground below "
+            f"terrain.hole_below), at {at}{' ...' if n > len(holes['foothold_in_hole_at']) else ''}")
+
+
 def build(cfg):
     """(robot, heightmap, costmap, planner, gait, rng) as the trial builds them for cfg.seed."""
     from locoplan.planning.factory import make_planner
@@ -104,7 +128,8 @@ def rollout_plans(cfg, max_phases: int = 200) -> tuple[list[PhasePlan], Any]:
 def rollout(cfg, out_dir: str | Path, max_phases: int = 200) -> dict[str, Any]:
     """Plan the whole course kinematically; write plan.json and plan.png into out_dir.
 
-    Returns a summary: reached (bool), phases, distance [m], duration [s], velocity [m/s],
+    Returns a summary: reached (bool: the CoM passes the goal and no planned foothold is in a
+    hole), detail (why, in words), foothold_in_hole and foothold_in_hole_at, phases, distance [m], duration [s], velocity [m/s],
     planning_ms median / p95 / max, the smallest foothold edge clearance [m], paths written.
     """
     out = Path(out_dir)
@@ -116,10 +141,21 @@ def rollout(cfg, out_dir: str | Path, max_phases: int = 200) -> dict[str, Any]:
     fh = [ph.foothold for ph in (p.current for p in plans) if ph.foothold is not None]
     clear = edge_clearance(hm, *np.array(fh)[:, :2].T) if fh else np.zeros(0)
     ms = np.array([p.planning_ms for p in plans])
+    holes = footholds_in_holes(hm, plans)
+    passed = bool(x_end[0] >= hm.goal_x)
+    if not passed:
+        detail = f"the CoM ends at x {x_end[0]:.2f} m, before the goal x {hm.goal_x:.2f} m"
+    elif holes["foothold_in_hole"]:
+        detail = (f"the CoM passes the goal, but {holes['foothold_in_hole']} foothold(s) are in "
+                  "a hole: a foot there steps into a gap")
+    else:
+        detail = f"the CoM passes the goal x {hm.goal_x:.2f} m, every foothold on solid ground"
     summary = {
         "planner": str(cfg.planner.name),
         "seed": int(cfg.seed),
-        "reached": bool(x_end[0] >= hm.goal_x),
+        "reached": passed and not holes["foothold_in_hole"],
+        "detail": detail,
+        **holes,
         "phases": len(plans),
         "distance": float(x_end[0] - hm.start[0]),
         "duration": float(last.t_end),
