@@ -42,6 +42,10 @@ scoring:
                                #   without a break ends the trial as fell: the leg, not the foot,
                                #   carries the robot (our choice). A thigh or the trunk touching
                                #   ends it as fell at once.
+  foot_drop_tolerance: 0.10    # [m] a foot touching the terrain this far below the lower of
+                               #   its lift-off ground and its planned foothold: stepped_in_gap
+                               #   (slid down a wall, whatever terrain.hole_below says) (our
+                               #   choice: controller.late_reach_down 0.06 m plus 4 cm)
   knee_radius: 0.06            # [m] a thigh or shank contact this near the knee joint is a knee
                                #   contact (knee_contact_ticks): the thigh capsule's end (4 cm
                                #   radius, 2 cm past the knee) plus 2 cm (our choice)

@@ -199,3 +199,39 @@ def test_a_tiny_torque_limit_ends_a_real_trial_as_torque_limit():
     assert res["max_demanded_torque_nm"] > 20
     # it ended on the first tick past the 20 ms tolerance: 6 ticks of 4 ms
     assert res["sim_time_s"] == pytest.approx(6 * DT)
+
+
+def test_a_foot_sliding_down_a_gap_wall_is_stepped_in_gap_whatever_hole_below(flat):
+    """Issue 14: with hole_below 5 cm above a 35 cm deep gap's floor, a foot 28 cm down the wall
+    was not flagged. Scripted: the front-left foot pressed against the wall of a 0.35 m block,
+    7 cm above the floor (above hole_below). Planned from the block's top, it slid down a wall;
+    planned from the floor, it stands beside one."""
+    cfg, sc = flat
+    sim, _ = standing(cfg, sc)
+    site = sim.d.site_xpos[sc.robot.leg_index["lf"].site].copy()
+    hm0, r = sc.heightmap, sc.robot.foot_radius
+    res = hm0.resolution
+    z = np.zeros(hm0.shape)
+    ix = int(np.ceil((site[0] + r + 0.005 - hm0.origin[0]) / res)) + 1  # slope starts ahead
+    iy = round((site[1] - hm0.origin[1]) / res)
+    z[iy - 5: iy + 6, ix:] = 0.35  # the far side of a gap: a wall ahead of the lf foot only
+    hm = HeightMap(z=z, resolution=res, origin=hm0.origin, start=hm0.start, goal_x=hm0.goal_x,
+                   hole_below=0.05)
+    sim, mon = standing(cfg, sc, hm)
+    m, d = sim.m, sim.d
+    assert d.ncon == 0  # standing 1 mm above the floor: the wall is ahead of the lf foot
+    d.qpos[2] += 0.07  # all feet 7 cm above the floor ...
+    d.qpos[0] += 0.04  # ... and the lf foot into the wall
+    mujoco.mj_forward(m, d)
+    terrain = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "terrain")
+    lf = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "lf_foot")
+    pairs = [{int(d.contact.geom1[i]), int(d.contact.geom2[i])} for i in range(d.ncon)]
+    assert pairs and all(p == {terrain, lf} for p in pairs), "only the lf foot touches: the wall"
+    zc = d.contact.pos[: d.ncon, 2]
+    assert np.all((zc > hm.hole_below) & (zc < 0.35 - cfg.scoring.foot_drop_tolerance))
+    assert mon.check(d, 0.0) is None  # without a reference: hole_below alone misses it
+    mon.set_foot_reference("lf", 0.0, 0.35)  # lifted off the floor: a foot beside a wall
+    assert mon.check(d, 0.0) is None
+    mon.set_foot_reference("lf", 0.35, 0.35)  # lifted off and planned on the top: it slid
+    assert mon.check(d, 0.0) == "stepped_in_gap"
+    assert "lf foot in a gap" in mon.detail and "slid down a wall" in mon.detail

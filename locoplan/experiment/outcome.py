@@ -40,7 +40,10 @@ class OutcomeMonitor:
     - fell: trunk origin less than fall_height [m] above the ground under it, |roll| or |pitch|
       beyond fall_angle [rad], the trunk or a thigh touching the terrain, or one shank touching
       it for longer than scoring.shank_contact_tolerance_s without a break;
-    - stepped_in_gap: a foot touches ground below the terrain's hole_below [m];
+    - stepped_in_gap: a foot touches ground below the terrain's hole_below [m], or touches the
+      terrain more than scoring.foot_drop_tolerance [m] below its reference height: the lower
+      of the ground it lifted off from and its planned foothold (:meth:`set_foot_reference`;
+      a foot sliding down a gap's wall, whatever hole_below says);
     - timeout: sim.max_time reached.
 
     Shank contacts shorter than the tolerance only count (``shank_contact_ticks``); a knee
@@ -98,6 +101,10 @@ class OutcomeMonitor:
         self.speed_tol = float(sc.get("joint_speed_tolerance") or 0.0) if sc is not None else 0.0
         self.shank_tol = _tolerance(sc, "shank_contact_tolerance_s")
         self.knee_radius = float(sc.get("knee_radius") or 0.0) if sc is not None else 0.0
+        self.drop_tol = _tolerance(sc, "foot_drop_tolerance")
+        # [m] per foot geom: the lowest ground it should touch (set_foot_reference); none yet
+        self._foot_ref: dict[int, float] = {}
+        self._geom_of = {leg: g for g, leg in self.feet.items()}
         if sc is not None and control_dt is None:
             raise ValueError("OutcomeMonitor: scoring needs the control period control_dt [s]")
         self.dt = float(control_dt or 0.0)  # [s] the control period: check() runs once per tick
@@ -111,6 +118,12 @@ class OutcomeMonitor:
         self.shank_contact_ticks = 0
         self.knee_contact_ticks = 0
         self.first_shank_contact: str | None = None
+
+    def set_foot_reference(self, leg: str, *heights: float) -> None:
+        """The ground heights [m] ``leg``'s foot should not go deeper than (by more than
+        scoring.foot_drop_tolerance) until the next call: its lift-off ground and its planned
+        foothold at a swing's start (the lower counts), its contact point after standing."""
+        self._foot_ref[self._geom_of[leg]] = float(min(heights))
 
     def _height(self, x: float, y: float) -> float:
         """HeightMap.height for one point, in plain floats (this runs every control tick)."""
@@ -173,6 +186,7 @@ class OutcomeMonitor:
             return reason
         # contacts with the terrain: count shank and knee touches, find falls and gaps
         body_hit = gap_hit = None
+        drop = 0.0
         shank_now = np.zeros(len(self._shank_ticks), dtype=bool)
         knee_now = False
         c = d.contact
@@ -196,8 +210,12 @@ class OutcomeMonitor:
                 body_hit = body_hit if body_hit is not None else i
             elif other in self.feet and gap_hit is None:
                 hole = self.hm.hole_below
-                if hole is not None and c.pos[i][2] < hole:
+                z = c.pos[i][2]
+                if hole is not None and z < hole:
                     gap_hit = i
+                elif other in self._foot_ref and z < self._foot_ref[other] - self.drop_tol:
+                    gap_hit = i
+                    drop = self._foot_ref[other] - z
         self._shank_ticks = np.where(shank_now, self._shank_ticks + 1, 0)
         self.shank_contact_ticks += int(shank_now.any())
         self.knee_contact_ticks += int(knee_now)
@@ -233,6 +251,9 @@ class OutcomeMonitor:
                 else int(c.geom2[gap_hit])
             x, y, z = c.pos[gap_hit]
             self.detail = f"{self.feet[g]} foot in a gap at ({x:.2f}, {y:.2f}, {z:.2f}) m"
+            if drop > 0:
+                self.detail += (f", {drop:.2f} m below its lift-off ground or planned foothold "
+                                f"(z {self._foot_ref[g]:.2f} m): slid down a wall")
             return "stepped_in_gap"
         if d.time >= self.max_time:
             self.detail = f"{self.max_time:.0f} s without reaching the goal"

@@ -109,6 +109,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 if ex.phase.index < 0:  # standing is over: take the settled feet as stance
                     for leg in robot.legs:
                         ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
+                        monitor.set_foot_reference(leg, ex.feet[leg][2] - robot.foot_radius)
                 sw = ex.phase.swing_leg
                 if sw is not None and ex.touched_at is None and not late_reach:
                     late_reach = True  # not down yet: keep reaching for a bounded time
@@ -133,6 +134,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 plans.append(plan)
                 planning_ms.append(plan.planning_ms)
                 ph = replace(plan.current, t_start=t)
+                if ph.swing_leg is not None:  # its lift-off ground and its planned foothold
+                    monitor.set_foot_reference(ph.swing_leg, ex.feet[ph.swing_leg][2]
+                                               - robot.foot_radius, float(ph.foothold[2]))
                 ex.start_phase(ph, landed)
                 phase_end = t + ph.duration
                 cop = ph.cop0 + ph.cop_shift
