@@ -42,13 +42,18 @@ scoring:
                                #   without a break ends the trial as fell: the leg, not the foot,
                                #   carries the robot (our choice). A thigh or the trunk touching
                                #   ends it as fell at once.
+  foot_drop_tolerance: 0.10    # [m] a foot touching the terrain this far below the lower of
+                               #   its lift-off ground and its planned foothold: stepped_in_gap
+                               #   (slid down a wall, whatever terrain.hole_below says) (our
+                               #   choice: controller.late_reach_down 0.06 m plus 4 cm)
   knee_radius: 0.06            # [m] a thigh or shank contact this near the knee joint is a knee
                                #   contact (knee_contact_ticks): the thigh capsule's end (4 cm
                                #   radius, 2 cm past the knee) plus 2 cm (our choice)
 
 # Terrain cost map (paper.md section 5); the planner reads it through the terrain's CostMap.
 costmap:
-  window: 0.12          # [m] side of the square window (odd cells: 7 at 2 cm) (authors' value)
+  window: 0.12          # [m] side of the square window (authors' value): the nodes within
+                        #   +-window/2 of the cell, at any resolution (7 cells at 2 cm, 3 at 4 cm)
   weights: {height_deviation: 1.0, slope: 1.0, curvature: 1.0}   # combined, normalized (our choice)
   height_deviation: {flat: 0.01, max: 0.06}   # [m] RMS deviation from the window mean: log-barrier
                                               #   f_flat, f_max (authors' values)

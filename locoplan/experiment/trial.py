@@ -21,7 +21,7 @@ from locoplan.experiment.outcome import OutcomeMonitor
 from locoplan.planning.factory import make_planner
 from locoplan.planning.gait import gait_from_config
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
-from locoplan.planning.rollout import first_support_point
+from locoplan.planning.rollout import first_support_point, footholds_in_holes
 from locoplan.robot.model import load_robot
 from locoplan.sim.mujoco_sim import Simulation, SimulationDiverged
 from locoplan.terrain import CostMap, build_heightmap
@@ -109,6 +109,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 if ex.phase.index < 0:  # standing is over: take the settled feet as stance
                     for leg in robot.legs:
                         ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
+                        monitor.set_foot_reference(leg, ex.feet[leg][2] - robot.foot_radius)
                 sw = ex.phase.swing_leg
                 if sw is not None and ex.touched_at is None and not late_reach:
                     late_reach = True  # not down yet: keep reaching for a bounded time
@@ -133,6 +134,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 plans.append(plan)
                 planning_ms.append(plan.planning_ms)
                 ph = replace(plan.current, t_start=t)
+                if ph.swing_leg is not None:  # its lift-off ground and its planned foothold
+                    monitor.set_foot_reference(ph.swing_leg, ex.feet[ph.swing_leg][2]
+                                               - robot.foot_radius, float(ph.foothold[2]))
                 ex.start_phase(ph, landed)
                 phase_end = t + ph.duration
                 cop = ph.cop0 + ph.cop_shift
@@ -188,6 +192,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "foothold_error_mean_m": float(np.mean(foothold_err)) if foothold_err else float("nan"),
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
         "step_reflexes": ex.reflexes,
+        **footholds_in_holes(hm, plans),  # planned footholds on hole ground (a planning fault)
         **monitor.summary(),
         "seed": int(cfg.seed),
     }
