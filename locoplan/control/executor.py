@@ -35,7 +35,8 @@ class PhaseExecutor:
     def __init__(self, robot, heightmap, gait, ccfg, feet_centres: dict[str, NDArray],
                  stability_margin: float = 0.1) -> None:
         self.robot = robot
-        self.hm = heightmap
+        self.hm = heightmap  # swing clearance: the map the robot has (set_map)
+        self.ground = heightmap  # contact normals: the ground the feet touch
         self.gait = gait
         self.r = robot.foot_radius
         self.fz_max = float(ccfg.fz_max)
@@ -69,8 +70,15 @@ class PhaseExecutor:
         self.acc_max = max_angular_acceleration(robot.inertia, robot.mass, stability_margin)
         self.attitude = AttitudeSpline(0.0, 1.0, np.zeros(2), np.zeros(2), np.zeros(2))
 
+    def set_map(self, heightmap) -> None:
+        """Clear the swing's path on this height map from now on (the perceived map,
+        errors.map). Contact normals stay those of the ground the executor was built with: a
+        normal differentiated from a noisy map would tilt by tens of degrees (1 cm noise on
+        2 cm cells) and turn the friction cones, an artefact, not a perception error."""
+        self.hm = heightmap
+
     def _normal(self, centre: NDArray) -> NDArray:
-        return self.hm.normal(np.array(centre[0]), np.array(centre[1])).reshape(3)
+        return self.ground.normal(np.array(centre[0]), np.array(centre[1])).reshape(3)
 
     def contact_points(self) -> dict[str, NDArray]:
         return {k: v - np.array([0.0, 0.0, self.r]) for k, v in self.feet.items()}

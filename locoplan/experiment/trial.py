@@ -5,6 +5,11 @@ simulator's state (state estimation is out of scope: the controller reads the si
 executor turns the first phase into references at the control rate, the whole-body controller
 turns them into torques, MuJoCo steps at 1 kHz; at the phase end the swing foot's touch-down is
 recorded and the planner replans.
+
+Map errors (``errors.map``, locoplan/perturb/map.py): the planner, its cost map and the
+executor's swing clearance read the perceived map (``Scenario.map``), rebuilt at the replans;
+the simulator, the outcome monitor (gaps, falls, the goal) and the contact normals of the
+whole-body controller read the true one (``Scenario.heightmap``).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ import numpy as np
 from locoplan.control.executor import PhaseExecutor
 from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.outcome import OutcomeMonitor
+from locoplan.perturb.map import PerceivedMap, map_errors, write_map_picture
 from locoplan.planning.factory import make_planner
 from locoplan.planning.gait import gait_from_config
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
@@ -37,8 +43,12 @@ class Scenario:
         self.heightmap = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
         self.robot = load_robot(cfg.robot)
         self.costmap = CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius)
+        # what the planner sees: the true maps themselves unless errors.map is on
+        self.map = PerceivedMap(self.heightmap, self.costmap, map_errors(cfg), cfg.costmap,
+                                self.robot.foot_radius, int(cfg.seed))
         self.gait = gait_from_config(cfg.gait)
-        self.planner = make_planner(cfg, self.robot, self.heightmap, self.costmap, self.rng)
+        self.planner = make_planner(cfg, self.robot, self.map.heightmap, self.map.costmap,
+                                    self.rng)
 
 
 def validate_config(cfg) -> None:
@@ -63,7 +73,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     """Run one trial; return the trial.json dict. Writes trajectory.npz into out_dir if given."""
     wall0 = time.perf_counter()
     sc = scenario or Scenario(cfg)
-    robot, hm, gait = sc.robot, sc.heightmap, sc.gait
+    robot, hm, gait, seen = sc.robot, sc.heightmap, sc.gait, sc.map
     sim = Simulation(robot, hm, cfg.sim, sc.rng)
     ctrl = WholeBodyController(robot, sim.m, cfg.controller, friction=controller_friction(cfg))
     dt = float(cfg.sim.dt)
@@ -73,6 +83,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     feet0 = {leg: d.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
     ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0,
                        float(cfg.planner.stability_margin))
+    ex.set_map(seen.heightmap)  # its swing clears the perceived map; contact normals: the truth
     com0, _ = ctrl.com_state(d)
     start_x = float(com0[0])
     lateral = float(hm.start[1])
@@ -129,6 +140,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                     t=t, com=com[:2].copy(), com_vel=vcom[:2].copy(), cop=cop,
                     feet=ex.contact_points(), phase=k_next, yaw=0.0, lateral_ref=lateral,
                 )
+                if seen.observe(com[:2]):  # the map was rebuilt: plan and step on it
+                    sc.planner.set_map(seen.heightmap, seen.costmap)
+                    ex.set_map(seen.heightmap)
                 plan = sc.planner.plan(state)
                 plans.append(plan)
                 planning_ms.append(plan.planning_ms)
@@ -189,6 +203,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
         "step_reflexes": ex.reflexes,
         **monitor.summary(),
+        **seen.summary(),
         "seed": int(cfg.seed),
     }
     if out_dir is not None:
@@ -205,6 +220,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             com=np.array(log["com"]),
             legs=np.array(robot.legs),
         )
+        if seen.differs():
+            write_map_picture(out_dir / "map_seen.png", hm, seen.heightmap, np.array(log["com"]))
     result["_plans"] = plans
     result["_touchdowns"] = touchdowns
     result["_control_ms"] = ctrl_ms

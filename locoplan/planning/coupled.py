@@ -100,6 +100,11 @@ class CoupledPlanner:
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
 
+    def set_map(self, heightmap, costmap) -> None:
+        """Plan on these maps from the next replan on (a rebuilt perceived map, errors.map)."""
+        self.hm, self.cm = heightmap, costmap
+        self.model.hm = heightmap
+
     # ------------------------------------------------------------------ objective
     def terms(self, traj: Trajectory, pb: Problem) -> dict[str, NDArray]:
         """Every cost term (P,) of a rolled-out population (unweighted)."""

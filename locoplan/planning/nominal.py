@@ -40,6 +40,10 @@ class NominalPlanner:
         # Weight of "CoP near the safe point" against "DCM on target" (our choice).
         self.cop_weight = float(cfg.planner.get("cop_weight", 0.3))
 
+    def set_map(self, heightmap, costmap) -> None:
+        """Plan on these maps from the next replan on (a rebuilt perceived map, errors.map)."""
+        self.hm = heightmap
+
     def foothold(self, leg: str, com_end: NDArray, state: PlanState) -> NDArray:
         g = self.gait
         bias = g.velocity * (g.cycle_duration - g.swing_duration) / 2
