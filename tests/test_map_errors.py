@@ -224,7 +224,8 @@ def walk(seed: int) -> tuple[np.ndarray, dict]:
     pm = perceived(hm, seed=seed, **ALL_ON)
     for x in np.linspace(0.0, 0.8, 6):
         pm.observe(np.array([x, 0.01 * x]))
-    return pm.heightmap.z.copy(), pm.summary()
+    numbers = {k: v for k, v in pm.summary().items() if not k.endswith("_ms_p50")}  # wall time
+    return pm.heightmap.z.copy(), numbers
 
 
 def test_same_seed_same_map_with_every_model_on():

@@ -33,6 +33,7 @@ sweep).
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -214,6 +215,7 @@ class PerceivedMap:
         self._replans = 0
         self._err_sq: list[float] = []  # per replan: mean squared error near the CoM [m^2]
         self._err_max = 0.0
+        self._build_ms: list[float] = []  # wall time of each rebuild (map and cost map) [ms]
         if not errors.active:
             return
         e = errors
@@ -270,7 +272,9 @@ class PerceivedMap:
         self._replans += 1
         rebuilt = False
         if self.active and self.errors.changing and i % k == 0:
+            t0 = time.perf_counter()
             self._build(xy)
+            self._build_ms.append((time.perf_counter() - t0) * 1e3)
             self.rebuilds += 1
             rebuilt = True
         self._measure(xy)
@@ -292,7 +296,7 @@ class PerceivedMap:
             self._err_max = max(self._err_max, float(np.max(np.abs(d))))
 
     def summary(self) -> dict:
-        """trial.json fields: the rebuilds, the error the planner saw near the CoM (RMS over
+        """trial.json fields: the rebuilds (and their median wall time), the error the planner saw near the CoM (RMS over
         the replans of the perceived-minus-true heights within EVAL_RADIUS, and their largest
         magnitude) and the map's final transform against the truth."""
         dx, dy, dz, dyaw = (float(v) for v in self.transform())
@@ -300,6 +304,7 @@ class PerceivedMap:
             "map_rebuilds": self.rebuilds,
             "map_error_rms_m": float(np.sqrt(np.mean(self._err_sq))) if self._err_sq else 0.0,
             "map_error_max_m": self._err_max,
+            "map_rebuild_ms_p50": float(np.median(self._build_ms)) if self._build_ms else 0.0,
             "map_offset_x_m": dx,
             "map_offset_y_m": dy,
             "map_offset_z_m": dz,
