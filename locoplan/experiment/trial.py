@@ -1,9 +1,11 @@
 """One trial: plan and walk a scenario in MuJoCo, return its numbers (trial.json).
 
 The receding-horizon loop: at each phase start the planner plans the horizon from the
-simulator's state (state estimation is out of scope: the controller reads the simulator), the
+simulator's state as the controller reads it (state estimation is out of scope: the truth, or
+with errors.state on the truth plus seeded noise and drift, locoplan/perturb/world.py), the
 executor turns the first phase into references at the control rate, the whole-body controller
-turns them into torques, MuJoCo steps at 1 kHz; at the phase end the swing foot's touch-down is
+turns them into torques (through errors.actuation's delay, noise and motor lag when on), MuJoCo
+steps at 1 kHz (errors.world's pushes on the trunk, its drawn friction); at the phase end the swing foot's touch-down is
 recorded and the planner replans.
 """
 
@@ -18,6 +20,14 @@ import numpy as np
 from locoplan.control.executor import PhaseExecutor
 from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.outcome import OutcomeMonitor
+from locoplan.perturb.world import (
+    Actuator,
+    ErrorParams,
+    Pushes,
+    StateSensor,
+    draw_friction,
+    error_rng,
+)
 from locoplan.planning.factory import make_planner
 from locoplan.planning.gait import gait_from_config
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
@@ -39,6 +49,7 @@ class Scenario:
         self.costmap = CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius)
         self.gait = gait_from_config(cfg.gait)
         self.planner = make_planner(cfg, self.robot, self.heightmap, self.costmap, self.rng)
+        self.errors = ErrorParams.from_config(cfg)
 
 
 def validate_config(cfg) -> None:
@@ -64,17 +75,29 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     wall0 = time.perf_counter()
     sc = scenario or Scenario(cfg)
     robot, hm, gait = sc.robot, sc.heightmap, sc.gait
-    sim = Simulation(robot, hm, cfg.sim, sc.rng)
+    errs, seed = sc.errors, int(cfg.seed)
+    mu = draw_friction(errs.world, error_rng(seed, "friction"))  # None: sim.friction
+    sim = Simulation(robot, hm, cfg.sim, sc.rng, friction=mu)
+    # The controller's cones keep their configured mu: it does not know a drawn one.
     ctrl = WholeBodyController(robot, sim.m, cfg.controller, friction=controller_friction(cfg))
     dt = float(cfg.sim.dt)
     n_sub = max(1, round(1.0 / (float(cfg.controller.rate) * dt)))
     monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim, cfg.scoring, control_dt=n_sub * dt)
     d = sim.d
-    feet0 = {leg: d.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
+    settle = float(cfg.sim.settle_time)
+    # What the controller and planner read (obs: d itself when errors.state is off); the
+    # physics, the outcome monitor, the log and the scores read the truth, d.
+    sensor = StateSensor(sim.m, errs.state, error_rng(seed, "state"))
+    motors = Actuator(errs.actuation, sim.m.nu, n_sub, dt, robot.torque_limit,
+                      error_rng(seed, "actuation"))
+    pushes = Pushes(errs.world, robot.trunk_body, settle, float(cfg.sim.max_time), n_sub * dt,
+                    error_rng(seed, "push"))
+    obs = sensor.observe(d)
+    feet0 = {leg: obs.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
     ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0,
                        float(cfg.planner.stability_margin))
-    com0, _ = ctrl.com_state(d)
-    start_x = float(com0[0])
+    com0, _ = ctrl.com_state(obs)
+    start_x = float(ctrl.com_state(d)[0][0])
     lateral = float(hm.start[1])
 
     plans: list[PhasePlan] = []
@@ -86,7 +109,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     ctrl_ms: list[float] = []
     reason = None
     landed = None
-    settle = float(cfg.sim.settle_time)
+    true_feet: dict[str, np.ndarray] = {}  # [m] where each foot truly landed (foot centre)
     # A swing foot touching the ground past this fraction of its swing has landed (our choice).
     early_frac = float(cfg.controller.early_touchdown)
     # Standing phase: a zero-length-swing "stance" reference at the initial CoM.
@@ -101,14 +124,15 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     phase_end = settle
     cop = ex.shift_to.copy()
     k_next = 0
-    com_now = ctrl.com_state(d)
+    com_now = ctrl.com_state(obs)
     try:
         while reason is None:
             t = sim.time
             if t >= phase_end - 1e-9:
                 if ex.phase.index < 0:  # standing is over: take the settled feet as stance
                     for leg in robot.legs:
-                        ex.touchdown(leg, d.site_xpos[robot.leg_index[leg].site])
+                        ex.touchdown(leg, obs.site_xpos[robot.leg_index[leg].site])
+                        true_feet[leg] = d.site_xpos[robot.leg_index[leg].site].copy()
                 sw = ex.phase.swing_leg
                 if sw is not None and ex.touched_at is None and not late_reach:
                     late_reach = True  # not down yet: keep reaching for a bounded time
@@ -117,14 +141,15 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 late_reach = False
                 if sw is not None:
                     if ex.touched_at is None:
-                        ex.touchdown(sw, d.site_xpos[robot.leg_index[sw].site])
-                    contact = ex.feet[sw] - [0, 0, robot.foot_radius]
+                        ex.touchdown(sw, obs.site_xpos[robot.leg_index[sw].site])
+                        true_feet[sw] = d.site_xpos[robot.leg_index[sw].site].copy()
+                    contact = true_feet[sw] - [0, 0, robot.foot_radius]
                     touchdowns.append((sw, contact))
                     foothold_err.append(float(np.linalg.norm(contact[:2] - ex.phase.foothold[:2])))
                     landed = sw
                 else:
                     landed = None
-                com, vcom = ctrl.com_state(d)
+                com, vcom = ctrl.com_state(obs)
                 state = PlanState(
                     t=t, com=com[:2].copy(), com_vel=vcom[:2].copy(), cop=cop,
                     feet=ex.contact_points(), phase=k_next, yaw=0.0, lateral_ref=lateral,
@@ -140,11 +165,13 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             t0 = time.perf_counter()
             nxt = gait.swing_leg(k_next)
             ref = ex.reference(t, nxt)
-            tau = ctrl.compute(d, ref, com_now)
+            tau = ctrl.compute(obs, ref, com_now)
             ctrl_ms.append((time.perf_counter() - t0) * 1e3)
-            sim.step(tau, n_sub)
-            com_now = ctrl.com_state(d)
-            com = com_now[0]
+            pushes.apply(d, t)
+            sim.step(motors.apply(tau), n_sub)
+            obs = sensor.observe(d)
+            com_now = ctrl.com_state(obs)
+            com = com_now[0] if obs is d else ctrl.com_state(d)[0]  # the truth
             log["time"].append(sim.time)
             log["qpos"].append(d.qpos.copy())
             log["qvel"].append(d.qvel.copy())
@@ -155,12 +182,13 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 if not fc[sw]:
                     ex.airborne = True
                 elif sim.time - ex.phase.t_start > early_frac * ex.phase.duration:
-                    ex.early_touchdown(sim.time, d.site_xpos[robot.leg_index[sw].site])
+                    ex.early_touchdown(sim.time, obs.site_xpos[robot.leg_index[sw].site])
+                    true_feet[sw] = d.site_xpos[robot.leg_index[sw].site].copy()
                     if late_reach:
                         phase_end = sim.time  # landed while reaching down: next phase now
                 elif ex.airborne:
                     # it had left the ground and hit something mid-swing: lift higher, retry
-                    ex.step_reflex(sim.time, d.site_xpos[robot.leg_index[sw].site])
+                    ex.step_reflex(sim.time, obs.site_xpos[robot.leg_index[sw].site])
             log["contacts"].append([fc[leg] for leg in robot.legs])
             reason = monitor.check(d, float(com[0]), ctrl.demanded)
     except SimulationDiverged as exc:
@@ -189,6 +217,13 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
         "step_reflexes": ex.reflexes,
         **monitor.summary(),
+        "errors": {
+            "friction": float(sim.m.geom("terrain").friction[0]),  # the simulator's mu
+            "controller_friction": ctrl.mu,                         # the cones' mu
+            "pushes": pushes.delivered(float(sim.time)),
+            **sensor.summary(),
+            **motors.summary(),
+        },
         "seed": int(cfg.seed),
     }
     if out_dir is not None:

@@ -46,10 +46,14 @@ def build_model(robot, heightmap, dt: float,
 class Simulation:
     """One MuJoCo model and data; steps with torques held constant over a control period."""
 
-    def __init__(self, robot, heightmap, sim_cfg, rng: np.random.Generator) -> None:
+    def __init__(self, robot, heightmap, sim_cfg, rng: np.random.Generator,
+                 friction: float | None = None) -> None:
+        """friction: the terrain's mu [-], or None for ``sim_cfg.friction`` (a trial passes
+        one drawn by errors.world.friction_range)."""
         self.robot = robot
         self.hm = heightmap
-        self.m = build_model(robot, heightmap, float(sim_cfg.dt), float(sim_cfg.friction))
+        mu = float(sim_cfg.friction if friction is None else friction)
+        self.m = build_model(robot, heightmap, float(sim_cfg.dt), mu)
         self.d = mujoco.MjData(self.m)
         self._warn = np.zeros(len(WATCHED), dtype=int)
         self.reset(rng, float(sim_cfg.init_pos_noise), float(sim_cfg.init_rot_noise))
@@ -79,9 +83,17 @@ class Simulation:
         return float(self.d.time)
 
     def step(self, ctrl: NDArray, n: int) -> None:
-        """Apply ctrl (nu,) [N m] for n physics steps, then forward-compute the new state."""
-        self.d.ctrl[:] = ctrl
-        mujoco.mj_step(self.m, self.d, n)
+        """Apply ctrl (nu,) [N m] for n physics steps, or ctrl (n, nu): one row per step (a
+        motor lag's torques), then forward-compute the new state."""
+        if ctrl.ndim == 2:
+            if len(ctrl) != n:
+                raise ValueError(f"expected {n} rows of torques, got {len(ctrl)}")
+            for row in ctrl:
+                self.d.ctrl[:] = row
+                mujoco.mj_step(self.m, self.d)
+        else:
+            self.d.ctrl[:] = ctrl
+            mujoco.mj_step(self.m, self.d, n)
         mujoco.mj_forward(self.m, self.d)
         now = self.d.warning.number[WATCHED]
         if (now > self._warn).any():
