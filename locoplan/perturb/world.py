@@ -233,6 +233,8 @@ class StateSensor:
         self.rng = rng
         self.active = params.active
         self.d_est = mujoco.MjData(m) if self.active else None
+        if self.d_est is not None:  # views made once (each attribute read makes a new one)
+            self._qpos_est, self._qvel_est = self.d_est.qpos, self.d_est.qvel
         self._bias = np.zeros((4, 3))     # random-walk drift per quantity
         self._t_prev: float | None = None
         self._sq = np.zeros(4)            # sum of squared error norms (for the RMS)
@@ -252,21 +254,22 @@ class StateSensor:
         err = self._bias + self.p.noise[:, None] * self.rng.standard_normal((4, 3))
         err[0] += self.p.pos_drift_rate * t
         self.last_error = err
-        self._sq += np.einsum("ij,ij->i", err, err)
+        self._sq += (err * err).sum(axis=1)
         self._n += 1
 
         de = self.d_est
-        de.time = d.time
-        de.qpos[:] = d.qpos
-        de.qvel[:] = d.qvel
-        de.qpos[0:3] += err[0]
-        angle = float(np.linalg.norm(err[1]))
+        de.time = t
+        qpos, qpos_est, qvel_est = d.qpos, self._qpos_est, self._qvel_est
+        qpos_est[:] = qpos
+        qvel_est[:] = d.qvel
+        qpos_est[0:3] += err[0]
+        angle = math.sqrt(err[1] @ err[1])
         if angle > 0:
             mujoco.mju_axisAngle2Quat(self._dq, err[1] / angle, angle)
-            mujoco.mju_mulQuat(self._q, self._dq, d.qpos[3:7])  # world-frame error: dq * q
-            de.qpos[3:7] = self._q
-        de.qvel[0:3] += err[2]
-        de.qvel[3:6] += err[3]
+            mujoco.mju_mulQuat(self._q, self._dq, qpos[3:7])  # world-frame error: dq * q
+            qpos_est[3:7] = self._q
+        qvel_est[0:3] += err[2]
+        qvel_est[3:6] += err[3]
         m = self.m
         mujoco.mj_kinematics(m, de)
         mujoco.mj_comPos(m, de)
