@@ -33,6 +33,7 @@ world:
                            #   null: every push is push_impulse
   push_yaw_min: -3.141592653589793  # [rad] push direction, horizontal, world frame (0: +x, the
   push_yaw_max: 3.141592653589793   #   walking direction; pi/2: to the left): uniform in [min, max]
+                                    #   (our choice: any direction)
   push_duration: 0.1    # [s] the force impulse/duration is held this long on the trunk's centre
                         #   of mass (rounded to whole control ticks) (our choice)
   push_interval: 5.0    # [s] one push in each push_interval of walking after sim.settle_time, at
