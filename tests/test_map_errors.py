@@ -293,3 +293,35 @@ def test_a_short_trial_plans_on_the_noisy_map(tmp_path):
     res0 = run_trial(compose_config([*base, "sim.max_time=1.2"]), off)
     assert res0["map_rebuilds"] == 0 and res0["map_error_rms_m"] == 0.0
     assert not (off / "map_seen.png").exists()
+
+
+def test_contact_normals_on_a_perceived_map_are_the_fitted_plane():
+    """On a noisy perceived map the executor's contact normal is the plane fitted over
+    controller.normal_window: a 10 deg slope with 1 cm noise reads within a few degrees; a two-cell
+    gradient of the same map tilts far more. On the true map the normal is the terrain's own."""
+    from locoplan.control.executor import PhaseExecutor
+    from locoplan.planning.gait import gait_from_config
+    from locoplan.robot.model import load_robot
+
+    cfg = compose_config(["terrain=flat"])
+    slope = math.tan(math.radians(10.0))
+    truth = grid(lambda X, Y: slope * X)
+    seen = perceived(truth, seed=2, noise_std=0.01)
+    seen.observe(np.array([0.0, 0.0]))
+    feet = {leg: np.array([0.3 * i, 0.0, 0.0]) for i, leg in enumerate(("lf", "rf", "lh", "rh"))}
+    ex = PhaseExecutor(load_robot(cfg.robot), truth, gait_from_config(cfg.gait), cfg.controller,
+                       feet)
+    want = np.array([-slope, 0.0, 1.0]) / math.hypot(slope, 1.0)
+    np.testing.assert_allclose(ex._normal(np.array([0.5, 0.1])), want, atol=1e-9)
+    ex.set_map(seen.heightmap)
+    fitted, raw = [], []
+    for x in np.linspace(-0.5, 1.0, 16):
+        fitted.append(math.degrees(math.acos(ex._normal(np.array([x, 0.13])) @ want)))
+        raw.append(math.degrees(math.acos(seen.heightmap.normal(np.array(x), np.array(0.13))
+                                          .reshape(3) @ want)))
+    assert np.mean(fitted) < 6.0  # ~2.8 deg per axis expected: 0.01 m / sqrt(sum x^2)
+    assert np.mean(raw) > 3 * np.mean(fitted)
+    # beside a 10 cm drop (a stone's edge 3 cm away) the fit keeps to the foot's surface
+    edge = grid(lambda X, Y: np.where(X < 0.03, 0.0, -0.10))
+    ex.set_map(perceived(edge, seed=1).heightmap)
+    np.testing.assert_allclose(ex._normal(np.array([0.0, 0.0])), [0.0, 0.0, 1.0], atol=1e-9)

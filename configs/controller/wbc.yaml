@@ -20,6 +20,12 @@ early_touchdown: 0.6     # a swing foot touching ground past this fraction of th
 attitude_follow: 1.0     # fraction of the stance plane's roll/pitch the trunk follows (paper: 1)
 late_reach_down: 0.06    # [m] a late swing foot keeps reaching down this far (our choice)
 late_reach_time: 0.15    # [s] ...over at most this long, then it is taken as landed (our choice)
+normal_window: 0.10      # [m] on a perceived map (errors.map) a foot's contact normal is the plane
+                         #   fitted to the map over this square around it, as a robot reads its
+                         #   elevation map (our choice: 1 cm noise tilts it by ~3 deg, a two-cell
+                         #   gradient by ~20); on the true terrain the normal is the terrain's own
+normal_band: 0.04        # [m] ...to the nodes within this height of the map under the foot: its
+                         #   own surface, not the drop past a stone's edge (our choice)
 apex_window: [0.35, 0.65]  # normalized time of the swing apex: the window's start for a leg whose
                          # knee points forward (HyQ's hind legs), its end for one whose knee points
                          # backward (planning/horizon.py apex_time); [0.5, 0.5]: mid-swing

@@ -35,8 +35,10 @@ class PhaseExecutor:
     def __init__(self, robot, heightmap, gait, ccfg, feet_centres: dict[str, NDArray],
                  stability_margin: float = 0.1) -> None:
         self.robot = robot
-        self.hm = heightmap  # swing clearance: the map the robot has (set_map)
-        self.ground = heightmap  # contact normals: the ground the feet touch
+        self.hm = heightmap  # swing clearance and contact normals: the map the robot has
+        self.true_map = True  # hm is the terrain itself (no errors.map): exact normals
+        self.normal_window = float(ccfg.normal_window)  # [m] perceived maps' normals (set_map)
+        self.normal_band = float(ccfg.normal_band)  # [m] ...from the nodes this near the foot's
         self.gait = gait
         self.r = robot.foot_radius
         self.fz_max = float(ccfg.fz_max)
@@ -70,15 +72,32 @@ class PhaseExecutor:
         self.acc_max = max_angular_acceleration(robot.inertia, robot.mass, stability_margin)
         self.attitude = AttitudeSpline(0.0, 1.0, np.zeros(2), np.zeros(2), np.zeros(2))
 
-    def set_map(self, heightmap) -> None:
-        """Clear the swing's path on this height map from now on (the perceived map,
-        errors.map). Contact normals stay those of the ground the executor was built with: a
-        normal differentiated from a noisy map would tilt by tens of degrees (1 cm noise on
-        2 cm cells) and turn the friction cones, an artefact, not a perception error."""
+    def set_map(self, heightmap, true_map: bool = False) -> None:
+        """Clear the swing's path and take contact normals on this height map from now on (the
+        perceived map, errors.map). On a perceived map a normal is the plane fitted over
+        ``normal_window`` to the nodes within ``normal_band`` of the foot's height (its own
+        surface), as a robot reads its elevation map: one differentiated between two
+        cells of a noisy map would tilt by tens of degrees (1 cm noise on 2 cm cells) and turn
+        the friction cones, an artefact, not a perception error."""
         self.hm = heightmap
+        self.true_map = true_map
 
     def _normal(self, centre: NDArray) -> NDArray:
-        return self.ground.normal(np.array(centre[0]), np.array(centre[1])).reshape(3)
+        x, y = np.array(centre[0]), np.array(centre[1])
+        if self.true_map:
+            return self.hm.normal(x, y).reshape(3)
+        h = 0.5 * self.normal_window
+        g = np.arange(-h, h + 1e-9, min(self.hm.resolution, h))
+        gx, gy = np.meshgrid(x + g, y + g)
+        z = self.hm.height(gx.ravel(), gy.ravel())
+        # the foot's own surface only: not the drop beyond a stone's edge next to it
+        same = np.abs(z - float(self.hm.height(x, y))) <= self.normal_band
+        A = np.column_stack([gx.ravel() - x, gy.ravel() - y, np.ones(z.size)])[same]
+        if len(A) < 3 or np.ptp(A[:, 0]) <= 0 or np.ptp(A[:, 1]) <= 0:
+            return np.array([0.0, 0.0, 1.0])
+        (a, b, _), *_ = np.linalg.lstsq(A, z[same], rcond=None)
+        n = np.array([-a, -b, 1.0])
+        return n / np.linalg.norm(n)
 
     def contact_points(self) -> dict[str, NDArray]:
         return {k: v - np.array([0.0, 0.0, self.r]) for k, v in self.feet.items()}

@@ -106,7 +106,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     feet0 = {leg: obs.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
     ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0,
                        float(cfg.planner.stability_margin))
-    ex.set_map(seen.heightmap)  # its swing clears the perceived map; contact normals: the truth
+    # its swing clears, and its contact normals come from, the perceived map (the truth itself
+    # without errors.map)
+    ex.set_map(seen.heightmap, true_map=seen.heightmap is hm)
     com0, _ = ctrl.com_state(obs)
     start_x = float(ctrl.com_state(d)[0][0])
     lateral = float(hm.start[1])
@@ -168,7 +170,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 )
                 if seen.observe(com[:2]):  # the map was rebuilt: plan and step on it
                     sc.planner.set_map(seen.heightmap, seen.costmap)
-                    ex.set_map(seen.heightmap)
+                    ex.set_map(seen.heightmap, true_map=seen.heightmap is hm)
                 plan = sc.planner.plan(state)
                 plans.append(plan)
                 planning_ms.append(plan.planning_ms)
