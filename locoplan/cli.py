@@ -1,4 +1,4 @@
-"""The locoplan command line: plan, sweep, report, bench. Thin: parse, compose, call, print."""
+"""The locoplan command line: plan, show, sweep, report, bench. Thin: parse, compose, call, print."""
 
 from __future__ import annotations
 
@@ -92,6 +92,30 @@ def plan(
             from locoplan.sim.video import render_trial_video
 
             typer.echo(f"video -> {render_trial_video(out_dir)}")
+    except LocoplanError as exc:
+        raise fail(exc) from None
+
+
+@app.command()
+def show(
+    trial_dir: Annotated[Path, typer.Argument(
+        help="A trial's folder (from plan, or a sweep's kept trial): config.yaml, trial.json, "
+             "plan.json, trajectory.npz")],
+    out: Annotated[Path | None, typer.Option(
+        help="Where to write trial.png and side.png (default: TRIAL_DIR)")] = None,
+) -> None:
+    """Redraw a trial's pictures from its files: trial.png (top view of the walked region, the
+    end marked) and side.png (terrain profile, heights, roll and pitch against time)."""
+    from locoplan.experiment.pictures import load_trial_data, show_trial
+    from locoplan.outdir import check_out_dir, make_dirs
+
+    try:
+        if out is not None:
+            check_out_dir(out, f"--out '{out}'")
+            load_trial_data(trial_dir)  # bad input before any folder is made
+            make_dirs(out, f"--out '{out}'")
+        for path in show_trial(trial_dir, out):
+            typer.echo(str(path))
     except LocoplanError as exc:
         raise fail(exc) from None
 

@@ -1,11 +1,18 @@
-"""The files a trial leaves beside its config: trial.json, plan.json, terrain.png, trial.png."""
+"""The files a trial leaves beside its config: trial.json, plan.json and pictures.
+
+``locoplan plan`` writes them all (:func:`write_trial_artifacts`); a sweep writes plan.json and
+the pictures of the trials it keeps (:func:`keep_trial_files`, ``sweep --keep``).
+"""
 
 from __future__ import annotations
 
+import json
+import time
 from pathlib import Path
 
 import numpy as np
 
+from locoplan.experiment.pictures import PICTURES
 from locoplan.experiment.store import atomic_write_text, to_json
 
 
@@ -40,41 +47,39 @@ def trial_json(res: dict) -> dict:
 
 
 def write_trial_artifacts(out_dir: Path, cfg, scenario, res: dict) -> None:
+    """``locoplan plan``'s files beside config.yaml and trajectory.npz: trial.json, plan.json,
+    terrain.png, then trial.png and side.png drawn from those files (as ``locoplan show``)."""
+    from locoplan.experiment.pictures import load_trial_data, write_trial_pictures
     from locoplan.terrain import write_terrain_picture
 
     out_dir = Path(out_dir)
     write_json(out_dir / "trial.json", trial_json(res))
-    plans = res.get("_plans", [])
-    write_json(out_dir / "plan.json", plan_record(plans))
+    write_json(out_dir / "plan.json", plan_record(res.get("_plans", [])))
     write_terrain_picture(scenario.costmap, out_dir / "terrain.png")
-    write_trial_picture(out_dir / "trial.png", scenario, plans, res)
+    write_trial_pictures(out_dir, load_trial_data(out_dir), scenario.heightmap,
+                         scenario.costmap, fall_angle=float(cfg.sim.fall_angle))
 
 
-def write_trial_picture(path: Path, scenario, plans, res: dict) -> None:
-    """Top view: cost map, planned footholds (x), actual touch-downs (o), the CoM path."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+def keep_trial_files(cfg, out_dir: Path, res: dict) -> dict:
+    """What a sweep keeps of a trial (``sweep --keep``, as ``run_trial.keep``): plan.json,
+    trial.png and side.png, written beside its trajectory.npz. Returns the fields it adds to
+    the trial's record: ``keep_ms``, the time this took [ms]."""
+    from locoplan.experiment.pictures import TrialData, write_trial_pictures
+    from locoplan.experiment.trial import Scenario
 
-    hm, cm = scenario.heightmap, scenario.costmap
-    fig = Figure(figsize=(10, 4))
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(1, 1, 1)
-    ext = (hm.x_min, hm.x_max, hm.y_min, hm.y_max)
-    ax.imshow(cm.total, origin="lower", extent=ext, cmap="viridis", vmin=0, vmax=1)
-    for p in plans:
-        ph = p.current
-        if ph.foothold is not None:
-            ax.plot(ph.foothold[0], ph.foothold[1], "rx", ms=5)
-    td = res.get("_touchdowns", [])
-    if td:
-        a = np.array([t[1] for t in td])
-        ax.plot(a[:, 0], a[:, 1], "wo", ms=4, mfc="none")
-    com = res.get("_com_path")
-    if com is not None and len(com):
-        ax.plot(com[:, 0], com[:, 1], "w-", lw=1)
-    ax.axvline(hm.goal_x, color="c", ls="--")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"{res['reason']}: {res['distance_m']:.2f} m, {res['mean_velocity_mps']:.3f} m/s")
-    ax.set_aspect("equal")
-    fig.savefig(path, dpi=100, bbox_inches="tight")
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    plan = plan_record(res.get("_plans", []))
+    write_json(out_dir / "plan.json", plan)
+    with np.load(out_dir / "trajectory.npz") as z:
+        traj = {k: z[k] for k in z.files}
+    # the numbers as trial.json and plan.json will hold them (NaN as null), as show reads them
+    data = TrialData(json.loads(to_json(trial_json(res))), json.loads(to_json(plan)), traj)
+    sc = res.get("_scenario") or Scenario(cfg)
+    write_trial_pictures(out_dir, data, sc.heightmap, sc.costmap,
+                         fall_angle=float(cfg.sim.fall_angle))
+    return {"keep_ms": round((time.perf_counter() - t0) * 1e3, 1)}
+
+
+keep_trial_files.files = ("plan.json", *PICTURES)  # type: ignore[attr-defined]
+"""The files :func:`keep_trial_files` writes: a rerun of the trial removes them first."""

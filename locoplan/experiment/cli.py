@@ -27,6 +27,12 @@ class Backend(str, Enum):
     ray = "ray"
 
 
+class Keep(str, Enum):
+    failures = "failures"
+    all = "all"
+    none = "none"
+
+
 def _shipped_presets() -> list[str]:
     """Names of the sweep presets shipped with locoplan (configs/sweep/*.yaml)."""
     from locoplan.paths import configs_dir
@@ -88,6 +94,9 @@ def sweep(
     trial_fn: Annotated[str, typer.Option(
         help="The trial function, module:function or file.py:function (advanced)")
     ] = DEFAULT_TRIAL_FN,
+    keep: Annotated[Keep, typer.Option(
+        help="Whose plan.json, trial.png and side.png to keep in their trial folders: the "
+             "unsuccessful trials', every trial's, or none")] = Keep.failures,
 ) -> None:
     """Run a grid of trials over seeds, each in its own process; resumable."""
     from locoplan.experiment.grid import load_preset, merge_overrides
@@ -114,6 +123,7 @@ def sweep(
             ovs, name, seeds if seeds is not None else 1, out_dir=out, jobs=jobs,
             backend=backend.value, address=address, resume=resume, retry_failed=retry_failed,
             timeout_s=timeout if timeout > 0 else None, retries=retries, trial_fn=trial_fn,
+            keep=keep.value,
         )
     except LocoplanError as exc:
         raise _fail(exc) from None

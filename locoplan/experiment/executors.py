@@ -12,6 +12,13 @@ error      the trial function raised (``error``: one line, ``traceback``: its ta
 crashed    the worker died by a signal (``signal``) or exited without a result
 timeout    the worker ran past ``--timeout`` seconds and was killed
 =========  ==========================================================================
+
+A trial function may say what a sweep keeps of its trials (``sweep --keep``): ``fn.keep(cfg,
+out_dir, result)`` writes those files (e.g. plan.json and pictures) and returns fields for the
+record; ``fn.keep.files`` names them. The worker removes those files before every attempt (a
+rerun leaves none of an earlier one's behind) and calls ``fn.keep`` after the trial when the
+policy asks for it (:func:`wants_keep`); a keep that raises costs the files only
+(``keep_error`` in the record), never the trial.
 """
 
 from __future__ import annotations
@@ -40,6 +47,8 @@ RETRIED = ("error", "crashed")
 INTERRUPTS = ("SIGINT", "SIGTERM", "SIGHUP")
 LOG_TAIL_BYTES = 64_000
 TRACEBACK_LINES = 15
+KEEP = ("failures", "all", "none")
+"""``sweep --keep``: the trials whose plan and pictures are kept (failures: unsuccessful ones)."""
 _BOOT = (
     "import json,sys;s=json.load(open(sys.argv[1]));"
     "sys.path[:0]=[p for p in s['sys_path'] if p not in sys.path];"
@@ -58,6 +67,7 @@ class TrialTask:
     timeout_s: float | None = None
     retries: int = 0
     sys_path: tuple[str, ...] = ()
+    keep: str = "none"  # one of KEEP
 
 
 @dataclass
@@ -127,6 +137,23 @@ def resolve_trial_fn(spec: str) -> Callable[..., Any]:
     return fn
 
 
+def wants_keep(policy: str, result: dict[str, Any]) -> bool:
+    """Whether ``sweep --keep policy`` keeps the files of a trial that returned ``result``."""
+    return policy == "all" or (policy == "failures" and not result.get("success"))
+
+
+def _keep(fn: Callable[..., Any], policy: str, cfg: Any, out_dir: Path,
+          result: dict[str, Any]) -> dict[str, Any]:
+    """Run ``fn.keep`` if the policy keeps this trial; the fields it adds to the record."""
+    keep = getattr(fn, "keep", None)
+    if keep is None or not wants_keep(policy, result):
+        return {}
+    try:
+        return dict(keep(cfg, out_dir, result) or {})
+    except Exception as exc:  # noqa: BLE001 -- losing the pictures must not lose the trial
+        return {"keep_error": " ".join(f"{type(exc).__name__}: {exc}".split())[:500]}
+
+
 def _set_parent_death_signal(parent_pid: int) -> None:
     """On Linux, have the kernel SIGKILL this worker when its parent dies (no orphaned trials)."""
     if not sys.platform.startswith("linux"):
@@ -154,13 +181,17 @@ def worker_main(spec: dict[str, Any]) -> None:
     try:
         fn = resolve_trial_fn(spec["trial_fn"])
         cfg = load_yaml(spec["config"])
-        result = fn(cfg, Path(spec["out_dir"]))
+        out_dir = Path(spec["out_dir"])
+        for name in getattr(getattr(fn, "keep", None), "files", ()):
+            (out_dir / name).unlink(missing_ok=True)  # an earlier attempt's
+        result = fn(cfg, out_dir)
         if not isinstance(result, dict):
             raise TypeError(f"trial function returned {type(result).__name__}, expected a dict")
         missing = [k for k in ("success", "reason") if k not in result]
         if missing:
             raise KeyError(f"trial function's result lacks {', '.join(missing)}")
         public = {k: v for k, v in result.items() if not str(k).startswith("_")}  # "_": in-memory
+        public.update(_keep(fn, spec.get("keep", "none"), cfg, out_dir, result))
         out: dict[str, Any] = {"status": "ok", "result": public}
     except (Exception, SystemExit) as exc:  # noqa: BLE001 -- a trial that raises is recorded
         lines = traceback.format_exc().rstrip().splitlines()
@@ -211,7 +242,7 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
         (tmp / "config.yaml").write_text(task.config_yaml, encoding="utf-8")
         spec = {"trial_fn": task.trial_fn, "config": str(tmp / "config.yaml"),
                 "out_dir": str(out_dir), "result": str(tmp / "result.json"),
-                "sys_path": list(task.sys_path), "parent_pid": os.getpid()}
+                "sys_path": list(task.sys_path), "parent_pid": os.getpid(), "keep": task.keep}
         (tmp / "spec.json").write_text(json.dumps(spec), encoding="utf-8")
         t0 = time.monotonic()
         timed_out = False

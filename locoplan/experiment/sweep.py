@@ -25,6 +25,7 @@ from locoplan.errors import LocoplanError
 from locoplan.experiment import store
 from locoplan.experiment.executors import (
     DEFAULT_TRIAL_FN,
+    KEEP,
     Outcome,
     TrialTask,
     check_ray,
@@ -150,7 +151,7 @@ def plan_trials(grid: Grid, seeds: int,
 
 
 def _check_options(name: str, seeds: int, jobs: int | None, backend: str, address: str | None,
-                   timeout_s: float | None, retries: int) -> None:
+                   timeout_s: float | None, retries: int, keep: str = "none") -> None:
     if not re.fullmatch(NAME_PATTERN, name):
         raise SweepError(f"--name {name}", "use letters, digits, '_', '-' and '.' only")
     if seeds < 1:
@@ -167,6 +168,8 @@ def _check_options(name: str, seeds: int, jobs: int | None, backend: str, addres
         raise SweepError(f"--timeout {timeout_s}", "expected a positive number of seconds")
     if retries < 0:
         raise SweepError(f"--retries {retries}", "expected 0 or more")
+    if keep not in KEEP:
+        raise SweepError(f"--keep {keep}", f"expected one of {', '.join(KEEP)}")
 
 
 def _meta(name: str, grid: Grid, seeds: int, base_cfg: DictConfig, n_trials: int,
@@ -195,6 +198,7 @@ def run_sweep(
     jobs: int | None = None, backend: str = "local", address: str | None = None,
     resume: bool = False, retry_failed: bool = False, timeout_s: float | None = DEFAULT_TIMEOUT_S,
     retries: int = 0, trial_fn: str = DEFAULT_TRIAL_FN, progress: TextIO | None = None,
+    keep: str = "failures",
 ) -> SweepSummary:
     """Run every grid point of ``overrides`` with seeds 0..``seeds``-1 and record the trials.
 
@@ -203,9 +207,11 @@ def run_sweep(
     without ``resume`` a directory that already holds a sweep is refused. ``timeout_s`` [s]
     bounds one attempt's wall time; ``retries`` reruns error/crashed attempts. ``trial_fn`` is
     ``module:function`` (or ``file.py:function``), imported inside each worker process.
+    ``keep`` (failures, all, none): the trials whose ``trial_fn.keep`` files (the default
+    trial's plan.json, trial.png and side.png) are written into their folders.
     Raises a LocoplanError (ConfigError, SweepError) before writing anything on bad input.
     """
-    _check_options(name, seeds, jobs, backend, address, timeout_s, retries)
+    _check_options(name, seeds, jobs, backend, address, timeout_s, retries, keep)
     grid = expand_grid(overrides)
     fn = resolve_trial_fn(trial_fn)
     # the constant overrides only: a swept terrain.path is not a file yet
@@ -221,7 +227,7 @@ def run_sweep(
                          "(or choose another --name/--out)")
 
     settings = {"trial_fn": trial_fn, "backend": backend, "jobs": jobs,
-                "timeout_s": timeout_s, "retries": retries}
+                "timeout_s": timeout_s, "retries": retries, "keep": keep}
     store.write_sweep_yaml(out, _meta(name, grid, seeds, base_cfg, len(planned), settings,
                                       previous))
     records = {r["trial_id"]: r for r in store.load_records(out) if "trial_id" in r}
@@ -235,7 +241,7 @@ def run_sweep(
         tdir = existing.get(t.trial_id, out / t.dirname)
         store.write_config(tdir, t.config_yaml)
         tasks.append(TrialTask(t.trial_id, t.config_yaml, str(tdir.resolve()), trial_fn,
-                               timeout_s, retries, sys_path))
+                               timeout_s, retries, sys_path, keep))
     to_run = {k.trial_id for k in tasks}
     kept = [records[t.trial_id] for t in planned if t.trial_id not in to_run]
     bar = Progress(total=len(planned), resumed=len(kept), stream=progress, label=name,

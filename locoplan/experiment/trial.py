@@ -17,6 +17,7 @@ import numpy as np
 
 from locoplan.control.executor import PhaseExecutor
 from locoplan.control.wbc import WholeBodyController
+from locoplan.experiment.artifacts import keep_trial_files
 from locoplan.experiment.outcome import OutcomeMonitor
 from locoplan.planning.factory import make_planner
 from locoplan.planning.gait import gait_from_config
@@ -79,10 +80,12 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
 
     plans: list[PhasePlan] = []
     touchdowns: list[tuple[str, np.ndarray]] = []
+    touchdown_t: list[float] = []  # [s] when each of touchdowns landed
     foothold_err: list[float] = []  # [m] horizontal planned-vs-actual touch-down distance
     late_reach = False
     planning_ms: list[float] = []
-    log: dict[str, list] = {k: [] for k in ("time", "qpos", "qvel", "contacts", "com")}
+    log: dict[str, list] = {k: [] for k in ("time", "qpos", "qvel", "contacts", "com", "feet")}
+    sites = [robot.leg_index[leg].site for leg in robot.legs]
     ctrl_ms: list[float] = []
     reason = None
     landed = None
@@ -120,6 +123,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                         ex.touchdown(sw, d.site_xpos[robot.leg_index[sw].site])
                     contact = ex.feet[sw] - [0, 0, robot.foot_radius]
                     touchdowns.append((sw, contact))
+                    touchdown_t.append(t if ex.touched_at is None else float(ex.touched_at))
                     foothold_err.append(float(np.linalg.norm(contact[:2] - ex.phase.foothold[:2])))
                     landed = sw
                 else:
@@ -149,6 +153,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["qpos"].append(d.qpos.copy())
             log["qvel"].append(d.qvel.copy())
             log["com"].append(com)
+            log["feet"].append(d.site_xpos[sites])
             fc = monitor.foot_contacts(d)
             sw = ex.phase.swing_leg
             if sw is not None and ex.touched_at is None:
@@ -204,12 +209,19 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             foot_contacts=np.array(log["contacts"], dtype=bool),
             com=np.array(log["com"]),
             legs=np.array(robot.legs),
+            foot_pos=np.array(log["feet"]).reshape(-1, len(robot.legs), 3),
+            foot_radius=float(robot.foot_radius),
+            touchdown_time=np.array(touchdown_t, dtype=float),
+            touchdown_leg=np.array([leg for leg, _ in touchdowns], dtype=str),
+            touchdown_pos=np.array([c for _, c in touchdowns], dtype=float).reshape(-1, 3),
         )
     result["_plans"] = plans
     result["_touchdowns"] = touchdowns
     result["_control_ms"] = ctrl_ms
     result["_com_path"] = np.array(log["com"])
+    result["_scenario"] = sc
     return result
 
 
 run_trial.validate = validate_config  # type: ignore[attr-defined]  # see validate_config
+run_trial.keep = keep_trial_files  # type: ignore[attr-defined]  # what sweep --keep keeps
