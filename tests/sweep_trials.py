@@ -136,6 +136,36 @@ def diverges(cfg: DictConfig, out_dir: Path | None = None) -> dict[str, Any]:
                   "mean_velocity_mps": float("inf")}
 
 
+def _keep_files(cfg: DictConfig, out_dir: Path, result: dict[str, Any]) -> dict[str, Any]:
+    """The stand-ins' ``keep``: writes its files (what the real one would draw, in words)."""
+    for name in _keep_files.files:  # type: ignore[attr-defined]
+        (Path(out_dir) / name).write_text(f"{result['reason']} seed {cfg.seed}\n")
+    return {"keep_ms": 0.1}
+
+
+_keep_files.files = ("plan.json", "trial.png")  # type: ignore[attr-defined]
+
+
+def keeping(cfg: DictConfig, out_dir: Path | None = None) -> dict[str, Any]:
+    """Like :func:`fake`, with a ``keep`` that writes plan.json and trial.png (sweep --keep)."""
+    return fake(cfg, out_dir)
+
+
+keeping.keep = _keep_files  # type: ignore[attr-defined]
+
+
+def _keep_raises(cfg: DictConfig, out_dir: Path, result: dict[str, Any]) -> dict[str, Any]:
+    raise RuntimeError("no pictures today")
+
+
+def keep_fails(cfg: DictConfig, out_dir: Path | None = None) -> dict[str, Any]:
+    """Like :func:`fake`, with a ``keep`` that raises."""
+    return fake(cfg, out_dir)
+
+
+keep_fails.keep = _keep_raises  # type: ignore[attr-defined]
+
+
 BY_SEED = (fake, raises, killed, hangs, segfault, diverges)
 
 

@@ -22,7 +22,7 @@ def test_trial_writes_its_files(tmp_path):
     assert r.returncode == 0, r.stderr
     assert len(r.stdout.strip().splitlines()) == 1  # a one-line summary
     for f in ("config.yaml", "trial.json", "trajectory.npz", "plan.json", "terrain.png",
-              "trial.png"):
+              "trial.png", "side.png"):
         assert (out / f).is_file(), f
     res = json.loads((out / "trial.json").read_text())
     for key in ("success", "reason", "distance_m", "sim_time_s", "mean_velocity_mps",

@@ -247,7 +247,7 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
     if seen_map is not None:
         zs.append(_crop(seen_map, seen_map.z, win)[0])
     zlo, zhi = float(min(np.min(z) for z in zs)), float(max(np.max(z) for z in zs))
-    span = max(zhi - zlo, 0.01)
+    span = max(zhi - zlo, 0.05)  # [m] flat ground: a scale of 5 cm, not of rounding errors
     # grey: dark low, light high; neither end black or white, so the marks show on both
     hkw = {"cmap": "gray", "vmin": zlo - 0.35 * span, "vmax": zhi + 0.15 * span}
     panels: list[tuple[HeightMap, NDArray, str, str, dict]] = [
@@ -258,7 +258,7 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
         panels.append((heightmap, costmap.total, "cost map (0 safe, 1 worst)", "cost [-]",
                        {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
     width, left, right = 10.0, 0.8, 1.3  # [in]
-    panel_h = max(1.6, min(5.0, (width - left - right) * (y1 - y0) / (x1 - x0)))
+    panel_h = max(1.6, min(4.0, (width - left - right) * (y1 - y0) / (x1 - x0)))
     top, bottom, gap = 1.0, 0.55, 0.35  # [in]
     height = top + bottom + panel_h * len(panels) + gap * (len(panels) - 1)
     fig = Figure(figsize=(width, height))

@@ -179,16 +179,30 @@ def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
                    (g["success_ci_high"] - g["success_rate"]).clip(lower=0)]
             kind = ax_s.bar if key is None else ax_s.errorbar
             opts = {"marker": "o", "capsize": 3} if key is not None else {}
-            kind(x, g["success_rate"], yerr=err, label=label, **opts)
-            vkind = ax_v.bar if key is None else ax_v.errorbar
-            vkind(x, 100 * g["mean_velocity_mps"], yerr=100 * g["std_velocity_mps"].fillna(0),
-                  label=label, **opts)
-        ax_s.set(ylabel="success rate (95 % Wilson interval)", ylim=(0, 1.05))
+            drawn = kind(x, g["success_rate"], yerr=err, label=label, **opts)
+            if key is None:  # successes of trials, above the interval
+                ax_s.bar_label(drawn, labels=[f"{int(k)}/{int(n)}" for k, n in
+                                              zip(g["successes"], g["trials"])],
+                               padding=2, fontsize=8)
+            speed = 100 * g["mean_velocity_mps"]
+            if key is None:  # a planner without successes keeps its place on the axis, marked
+                drawn = ax_v.bar(x, speed.fillna(0), yerr=100 * g["std_velocity_mps"].fillna(0),
+                                 label=label)
+                ax_v.bar_label(drawn, labels=["no successes" if math.isnan(v) else ""
+                                              for v in speed], padding=2, fontsize=8)
+            else:
+                ax_v.errorbar(x, speed, yerr=100 * g["std_velocity_mps"].fillna(0), label=label,
+                              **opts)
+        ax_s.set(ylabel="success rate (95 % Wilson interval)", ylim=(0, 1.12))
         ax_v.set(ylabel="mean speed of successes [cm/s] (± std)")
         for ax in (ax_s, ax_v):
             ax.set_xlabel(key or "planner")
             ax.grid(alpha=0.3)
-        ax_s.legend(fontsize=8)
+            if key is None:  # one bar per label: slanted, so that long names do not overlap
+                ax.tick_params(axis="x", labelrotation=30, labelsize=8)
+                plt.setp(ax.get_xticklabels(), ha="right", rotation_mode="anchor")
+        if key is not None:  # the bars are labelled on the axis already
+            ax_s.legend(fontsize=8)
         fig.tight_layout()
         name = re.sub(r"[^A-Za-z0-9_.]+", "_", key) if key else "planners"
         path = out / f"plot_{name}.png"
