@@ -142,6 +142,18 @@ def test_window_is_the_walked_box_plus_the_margin_or_the_smallest_size():
     assert x1 == pytest.approx(3.35)  # but not across a marked point (a foot off the map)
 
 
+def test_the_point_a_detail_names_is_marked_and_in_the_window():
+    data = _data(np.array([[0.0, 0.0], [1.0, 0.0]]))
+    assert end_mark(data).where is None  # "trunk 0.2 m above the ground": no point
+    gap = TrialData({**data.trial, "reason": "stepped_in_gap",
+                     "detail": "lf foot in a gap at (1.96, 0.98, -0.24) m"}, data.plan, data.traj)
+    end = end_mark(gap)
+    assert end.where == (1.96, 0.98, -0.24) and (end.x, end.y) == (1.0, 0.0)
+    x0, x1, y0, y1 = view_window(gap)
+    assert x1 == pytest.approx(1.96 + VIEW_MARGIN) and y1 == pytest.approx(0.98 + VIEW_MARGIN)
+    assert x0 <= end.x <= x1 and y0 <= end.y <= y1
+
+
 def test_roll_and_pitch_of_known_rotations():
     a, b = 0.3, -0.2
     q = np.array([[math.cos(a / 2), math.sin(a / 2), 0, 0], [math.cos(b / 2), 0, math.sin(b / 2), 0]])

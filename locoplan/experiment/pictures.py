@@ -7,8 +7,9 @@ trials it keeps (``sweep --keep``) from the same data.
 
 - ``trial.png``: the walked region only (the CoM path, the feet, the footholds, plus
   :data:`VIEW_MARGIN`), from above: the terrain's heights and its cost map, planned footholds
-  (x), actual touch-downs (o), the CoM path, and a red star where the trial ended, titled with
-  the reason. :func:`top_figure` takes an optional second height map (``seen_map``, e.g. the
+  (x), actual touch-downs (o), the feet's and the CoM's paths, a red star where the trial
+  ended (the CoM) and a red X at the point its detail names (the foot in a gap, ...), titled
+  with the reason and the detail. :func:`top_figure` takes an optional second height map (``seen_map``, e.g. the
   map a planner saw through a map-error model), drawn as a panel beside the true one.
 - ``side.png``: against x, the terrain profile under the CoM path and under each foot's track,
   the CoM and the soles' heights, planned and actual touch-downs; against time, the CoM height,
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,7 +66,8 @@ class TrialData:
 
 @dataclass(frozen=True)
 class EndMark:
-    """Where and why the trial ended: the CoM's last recorded position [m] at time t [s]."""
+    """Where and why the trial ended: the CoM's last recorded position [m] at time t [s];
+    ``where``: the point [m] the detail names, if it names one (the foot in a gap, ...)."""
 
     x: float
     y: float
@@ -72,6 +75,11 @@ class EndMark:
     t: float
     reason: str
     detail: str
+    where: tuple[float, float, float] | None = None
+
+
+_POINT = re.compile(r"\((-?\d+(?:\.\d+)?), (-?\d+(?:\.\d+)?), (-?\d+(?:\.\d+)?)\) m")
+"""A point in a trial's ``detail``, as outcome.py writes it: ``(1.52, 0.31, 0.00) m``."""
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -142,8 +150,10 @@ def end_mark(data: TrialData) -> EndMark:
     """The trial's end: the CoM's last recorded position and time, the reason and detail."""
     com, t = np.asarray(data.traj["com"], float), np.asarray(data.traj["time"], float)
     x, y, z = (float(v) for v in com[-1])
-    return EndMark(x, y, z, float(t[-1]), str(data.trial.get("reason")),
-                   str(data.trial.get("detail") or ""))
+    detail = str(data.trial.get("detail") or "")
+    m = _POINT.search(detail)
+    where = (float(m[1]), float(m[2]), float(m[3])) if m else None
+    return EndMark(x, y, z, float(t[-1]), str(data.trial.get("reason")), detail, where)
 
 
 def _footholds(plan: dict[str, Any]) -> NDArray:
@@ -175,6 +185,8 @@ def view_window(data: TrialData, heightmap: HeightMap | None = None,
     end = end_mark(data)
     if math.isfinite(end.x) and math.isfinite(end.y):
         pts = np.vstack([pts, [end.x, end.y]])
+    if end.where is not None:
+        pts = np.vstack([pts, end.where[:2]])
     lo, hi = pts.min(axis=0) - margin, pts.max(axis=0) + margin
     for i in range(2):
         grow = max(0.0, min_size[i] - (hi[i] - lo[i])) / 2
@@ -236,8 +248,8 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
     """trial.png's figure: the walked window from above, one panel per map, stacked: the true
     heights, then ``seen_map``'s heights if given (any grid; same grey scale as the true one,
     so that where they differ shows), then ``costmap``'s cost if given. Each panel carries
-    the CoM path, planned footholds (x), actual touch-downs (o), the start, the goal and the
-    end mark (red star)."""
+    the feet's and the CoM's paths, planned footholds (x), actual touch-downs (o), the start,
+    the goal, the end mark (red star) and the point the trial's detail names (red X)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -259,7 +271,7 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
                        {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
     width, left, right = 10.0, 0.8, 1.3  # [in]
     panel_h = max(1.6, min(4.0, (width - left - right) * (y1 - y0) / (x1 - x0)))
-    top, bottom, gap = 1.0, 0.55, 0.35  # [in]
+    top, bottom, gap = 1.05, 0.55, 0.35  # [in]
     height = top + bottom + panel_h * len(panels) + gap * (len(panels) - 1)
     fig = Figure(figsize=(width, height))
     FigureCanvasAgg(fig)
@@ -267,7 +279,9 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
                         bottom=bottom / height, hspace=gap / panel_h)
     axes = fig.subplots(len(panels), 1, sharex=True, sharey=True, squeeze=False)[:, 0]
     legs = _legs(data)
-    com = np.asarray(data.traj["com"], float)[thin(len(data.traj["com"]))]
+    k = thin(len(data.traj["com"]))
+    com = np.asarray(data.traj["com"], float)[k]
+    feet = np.asarray(data.traj["foot_pos"], float)[k]
     fh = data.plan.get("footholds", [])
     td_leg = [str(v) for v in data.traj["touchdown_leg"]]
     td_pos = np.asarray(data.traj["touchdown_pos"], float).reshape(-1, 3)
@@ -283,6 +297,8 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
             a = td_pos[[j for j, lg in enumerate(td_leg) if lg == leg]]
             ax.plot(a[:, 0], a[:, 1], "o", color=_colour(i), ms=6, mfc="none", mew=1.2,
                     label=leg)
+        for i in range(len(legs)):
+            ax.plot(feet[:, i, 0], feet[:, i, 1], "-", color=_colour(i), lw=0.7, alpha=0.7)
         ax.plot(com[:, 0], com[:, 1], "-", color="white", lw=2.2)
         ax.plot(com[:, 0], com[:, 1], "-", color="black", lw=1.0, label="CoM path")
         sx, sy = heightmap.start
@@ -290,15 +306,19 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
         if x0 <= heightmap.goal_x <= x1:
             ax.axvline(heightmap.goal_x, color="cyan", ls="--", lw=1.5, label="goal")
         ax.plot([end.x], [end.y], "*", color="red", mec="white", ms=16, label=f"end: {end.reason}")
+        if end.where is not None:
+            ax.plot([end.where[0]], [end.where[1]], "X", color="red", mec="white", ms=11,
+                    label="detail's point")
         ax.set_xlim(x0, x1)
         ax.set_ylim(y0, y1)
         ax.set_aspect("equal")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"{title}; x planned, o actual touch-down", fontsize=9, loc="left")
+        ax.set_title(title, fontsize=9, loc="left")
     axes[-1].set_xlabel("x [m]")
     axes[0].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7, ncol=5,
                    framealpha=0.8)
-    fig.suptitle(_title(data), fontsize=9)
+    fig.suptitle(_title(data) + "\nx planned foothold, o actual touch-down (colour: the leg); "
+                 "red star: the CoM at the end; red X: the point the detail names", fontsize=9)
     return fig
 
 
@@ -350,6 +370,9 @@ def side_figure(data: TrialData, heightmap: HeightMap, fall_angle: float | None 
         ax_x.axvline(heightmap.goal_x, color="cyan", ls="--", lw=1.5, label="goal")
     ax_x.axvline(end.x, color="red", ls="--", lw=1)
     ax_x.plot([end.x], [end.z], "*", color="red", mec="white", ms=14, label=f"end: {end.reason}")
+    if end.where is not None:
+        ax_x.plot([end.where[0]], [end.where[2]], "X", color="red", mec="white", ms=10,
+                  label="detail's point")
     ax_x.set(xlim=(x0, x1), xlabel="x [m]", ylabel="z [m]")
     ax_x.set_title("side view; dotted: terrain under each foot", fontsize=9, loc="left")
     ax_x.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7, ncol=5,
