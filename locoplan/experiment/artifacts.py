@@ -49,7 +49,7 @@ def trial_json(res: dict) -> dict:
 def write_trial_artifacts(out_dir: Path, cfg, scenario, res: dict) -> None:
     """``locoplan plan``'s files beside config.yaml and trajectory.npz: trial.json, plan.json,
     terrain.png, then trial.png and side.png drawn from those files (as ``locoplan show``)."""
-    from locoplan.experiment.pictures import load_trial_data, write_trial_pictures
+    from locoplan.experiment.pictures import load_seen_map, load_trial_data, write_trial_pictures
     from locoplan.terrain import write_terrain_picture
 
     out_dir = Path(out_dir)
@@ -57,14 +57,15 @@ def write_trial_artifacts(out_dir: Path, cfg, scenario, res: dict) -> None:
     write_json(out_dir / "plan.json", plan_record(res.get("_plans", [])))
     write_terrain_picture(scenario.costmap, out_dir / "terrain.png")
     write_trial_pictures(out_dir, load_trial_data(out_dir), scenario.heightmap,
-                         scenario.costmap, fall_angle=float(cfg.sim.fall_angle))
+                         scenario.costmap, fall_angle=float(cfg.sim.fall_angle),
+                         seen_map=load_seen_map(out_dir))
 
 
 def keep_trial_files(cfg, out_dir: Path, res: dict) -> dict:
     """What a sweep keeps of a trial (``sweep --keep``, as ``run_trial.keep``): plan.json,
     trial.png and side.png, written beside its trajectory.npz. Returns the fields it adds to
     the trial's record: ``keep_ms``, the time this took [ms]."""
-    from locoplan.experiment.pictures import TrialData, write_trial_pictures
+    from locoplan.experiment.pictures import TrialData, load_seen_map, write_trial_pictures
     from locoplan.experiment.trial import Scenario
 
     t0 = time.perf_counter()
@@ -77,7 +78,7 @@ def keep_trial_files(cfg, out_dir: Path, res: dict) -> dict:
     data = TrialData(json.loads(to_json(trial_json(res))), json.loads(to_json(plan)), traj)
     sc = res.get("_scenario") or Scenario(cfg)
     write_trial_pictures(out_dir, data, sc.heightmap, sc.costmap,
-                         fall_angle=float(cfg.sim.fall_angle))
+                         fall_angle=float(cfg.sim.fall_angle), seen_map=load_seen_map(out_dir))
     return {"keep_ms": round((time.perf_counter() - t0) * 1e3, 1)}
 
 

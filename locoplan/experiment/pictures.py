@@ -419,6 +419,26 @@ def _save(fig: Figure, path: Path) -> None:
     atomic_write_bytes(Path(path), buf.getvalue())
 
 
+SEEN_MAP = "map_seen.npz"
+"""A trial's last perceived map (errors.map on and the map differing from the truth)."""
+
+
+def load_seen_map(folder: Path) -> HeightMap | None:
+    """The map the planner last saw, from ``folder``'s map_seen.npz; None when there is none."""
+    from locoplan.terrain import HeightMap
+
+    path = Path(folder) / SEEN_MAP
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path) as f:
+            return HeightMap(z=f["z"], resolution=float(f["resolution"]),
+                             origin=tuple(float(v) for v in f["origin"]), name="seen")
+    except (OSError, ValueError, KeyError) as exc:
+        raise LocoplanError(str(path), f"expected the npz a trial with map errors writes: {exc}"
+                            ) from None
+
+
 def write_trial_pictures(out_dir: Path, data: TrialData, heightmap: HeightMap,
                          costmap: CostMap | None = None, *, fall_angle: float | None = None,
                          seen_map: HeightMap | None = None) -> list[Path]:
@@ -451,5 +471,6 @@ def show_trial(folder: Path, out: Path | None = None) -> list[Path]:
         msg = " ".join(f"{type(exc).__name__}: {exc}".split())
         raise LocoplanError(str(cfg_path), f"cannot rebuild the trial's scenario: {msg}") from None
     out_dir = folder if out is None else Path(out)
-    return write_trial_pictures(out_dir, data, sc.heightmap, sc.costmap, fall_angle=fall)
+    return write_trial_pictures(out_dir, data, sc.heightmap, sc.costmap, fall_angle=fall,
+                                seen_map=load_seen_map(folder))
 

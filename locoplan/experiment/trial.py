@@ -273,7 +273,10 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             touchdown_leg=np.array([leg for leg, _ in touchdowns], dtype=str),
             touchdown_pos=np.array([c for _, c in touchdowns], dtype=float).reshape(-1, 3),
         )
-        if seen.differs():
+        if seen.differs():  # the last map the planner saw, for trial.png (and locoplan show)
+            sm = seen.heightmap
+            np.savez_compressed(out_dir / "map_seen.npz", z=sm.z, resolution=sm.resolution,
+                                origin=np.array(sm.origin, float))
             write_map_picture(out_dir / "map_seen.png", hm, seen.heightmap, np.array(log["com"]))
     result["_plans"] = plans
     result["_touchdowns"] = touchdowns
