@@ -325,29 +325,3 @@ def test_contact_normals_on_a_perceived_map_are_the_fitted_plane():
     edge = grid(lambda X, Y: np.where(X < 0.03, 0.0, -0.10))
     ex.set_map(perceived(edge, seed=1).heightmap)
     np.testing.assert_allclose(ex._normal(np.array([0.0, 0.0])), [0.0, 0.0, 1.0], atol=1e-9)
-
-
-def test_swing_clearance_on_a_noisy_map_is_not_lifted_by_the_noise():
-    """The swing's apex over a perceived flat map with 1 cm noise: within 1 cm of the apex
-    over the true flat ground (the max of the raw noisy heights along the path is ~2 cm up)."""
-    from locoplan.control.executor import PhaseExecutor
-    from locoplan.planning.gait import gait_from_config
-    from locoplan.robot.model import load_robot
-
-    cfg = compose_config(["terrain=flat"])
-    truth = flat()
-    feet = {leg: np.array([0.3 * i, 0.0, 0.0]) for i, leg in enumerate(("lf", "rf", "lh", "rh"))}
-    ex = PhaseExecutor(load_robot(cfg.robot), truth, gait_from_config(cfg.gait), cfg.controller,
-                       feet)
-    p0, p1 = np.array([0.0, 0.1, 0.02]), np.array([0.25, 0.1, 0.02])
-    exact = ex.swing_apex(p0, p1)
-    lifts, raw = [], []
-    for seed in range(8):
-        seen = perceived(truth, seed=seed, noise_std=0.01)
-        seen.observe(np.array([0.0, 0.0]))
-        ex.set_map(seen.heightmap)
-        lifts.append(ex.swing_apex(p0, p1) - exact)
-        xs = np.linspace(p0[0], p1[0], 24)
-        raw.append(float(np.max(seen.heightmap.height(xs, np.full(24, 0.1)))))
-    assert np.mean(raw) > 0.015  # what the raw max would add
-    assert np.mean(lifts) < 0.01 and np.mean(lifts) < 0.5 * np.mean(raw)

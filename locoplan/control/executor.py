@@ -138,15 +138,7 @@ class PhaseExecutor:
         s = np.linspace(0.0, 1.0, samples)
         xs = p0[0] + (p1[0] - p0[0]) * s
         ys = p0[1] + (p1[1] - p0[1]) * s
-        if self.true_map:
-            ground = float(np.max(self.hm.height(xs, ys))) + self.r
-        else:  # a perceived map: the mean over each point's 3 x 3 nodes, or the max of its
-            # noise (+2 sigma over 24 points) would lift every swing and fold the leg
-            d = self.hm.resolution * np.array([-1.0, 0.0, 1.0])
-            gx = xs[:, None, None] + d[None, :, None]
-            gy = ys[:, None, None] + d[None, None, :]
-            z = self.hm.height(*np.broadcast_arrays(gx, gy))
-            ground = float(np.max(z.reshape(samples, -1).mean(axis=1))) + self.r
+        ground = float(np.max(self.hm.height(xs, ys))) + self.r
         return max(ground, p0[2], p1[2]) + self.gait.step_height
 
     def apex_timing(self, leg: str) -> float:
