@@ -207,7 +207,8 @@ def bench(
             planners = bench_planners()
             c = planners["coupled"]
             res.update(objective_evals_per_s=c["objective_evals_per_s"],
-                       replan_ms_p50=c["median_ms"], replan_ms_p95=c["p95_ms"])
+                       replan_ms_p50=c["median_ms"], replan_ms_p95=c["p95_ms"],
+                       evaluations_per_replan=c["evaluations_median"])
             if sweep_trials:
                 res.update(sweep_scaling(sweep_trials))
             res["planners"] = planners
