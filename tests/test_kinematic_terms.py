@@ -95,3 +95,38 @@ def test_swing_points_and_speed_follow_the_executed_swing_with_a_moved_apex():
             assert got <= v.max() * (1 + 1e-9)
             # 17 samples miss the vertical peaks at s_apex / 2 and (1 + s_apex) / 2 by up to 7 %
             assert got >= 0.93 * v.max()
+
+
+def test_swing_hfe_guard_lowers_a_trailing_front_foot_just_enough():
+    """A front foot lifted high far behind its hip turns the HFE past its stop; the executor's
+    guard lowers that reference until the HFE keeps controller.swing_hfe_margin, no lower, and
+    leaves a reference already in range as it is."""
+    from locoplan.config import compose_config
+    from locoplan.control.executor import PhaseExecutor
+    from locoplan.planning.gait import gait_from_config
+    from locoplan.robot.model import load_robot
+
+    cfg = compose_config(["terrain=flat"])
+    robot = load_robot(cfg.robot)
+    feet = {leg: robot.nominal_feet[leg] + [0.0, 0.0, robot.base_height] for leg in robot.legs}
+    from locoplan.experiment.trial import Scenario
+
+    hm = Scenario(cfg).heightmap
+    ex = PhaseExecutor(robot, hm, gait_from_config(cfg.gait), cfg.controller, feet)
+    com, rot = np.array([0.0, 0.0, robot.com_height]), np.eye(3)
+    hip = com + robot.hips["lf"] - robot.com_offset
+    ex.liftoff = np.array([hip[0] - 0.30, hip[1], robot.foot_radius])
+    ex.target = np.array([hip[0] + 0.05, hip[1], robot.foot_radius])
+    _lo, hi = ex.hfe_guard["lf"]
+    assert hi == robot.hfe_limits["lf"][1] - float(cfg.controller.swing_hfe_margin)
+    high = ex.liftoff + [0.05, 0.0, 0.12]  # early in the swing: high and far behind the hip
+    assert ex._hfe("lf", high, com, rot) > hi
+    q, v = ex._guard_hfe("lf", high, np.array([0.5, 0.0, 0.8]), com, rot)
+    np.testing.assert_array_equal(q[:2], high[:2])
+    assert ex.liftoff[2] <= q[2] < high[2]
+    assert hi - 0.01 <= ex._hfe("lf", q, com, rot) <= hi
+    assert v[2] == 0.0 and ex.guarded == 1
+    low = ex.liftoff + [0.05, 0.0, 0.01]
+    assert ex._hfe("lf", low, com, rot) <= hi
+    same, _ = ex._guard_hfe("lf", low, np.zeros(3), com, rot)
+    np.testing.assert_array_equal(same, low)

@@ -26,6 +26,10 @@ normal_window: 0.10      # [m] on a perceived map (errors.map) a foot's contact 
                          #   gradient by ~20); on the true terrain the normal is the terrain's own
 normal_band: 0.04        # [m] ...to the nodes within this height of the map under the foot: its
                          #   own surface, not the drop past a stone's edge (our choice)
+swing_hfe_margin: 0.05   # [rad] a swing reference that would turn the leg's HFE nearer than this
+                         #   to its stop is lowered until it does not (towards the lower of its
+                         #   lift-off and touch-down heights); null: off (our choice: scoring ends
+                         #   a trial 0.01 rad past the stop)
 apex_window: [0.35, 0.65]  # normalized time of the swing apex: the window's start for a leg whose
                          # knee points forward (HyQ's hind legs), its end for one whose knee points
                          # backward (planning/horizon.py apex_time); [0.5, 0.5]: mid-swing

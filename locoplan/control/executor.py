@@ -19,7 +19,7 @@ from locoplan.control.attitude import (
 from locoplan.control.swing import quintic, swing_reference
 from locoplan.control.wbc import Reference
 from locoplan.planning import support
-from locoplan.planning.horizon import apex_time, apex_window
+from locoplan.planning.horizon import apex_time, apex_window, hfe_angle
 from locoplan.planning.plan import Phase
 
 
@@ -68,6 +68,12 @@ class PhaseExecutor:
         self._swing_T = 1.0
         # Attitude: follow this fraction of the support plane's roll and pitch, with the
         # flywheel model's acceleration bound for the planner's stability margin.
+        # Swing HFE guard: the swing reference is lowered (towards the lower of its lift-off and
+        # touch-down heights) where it would turn the leg's HFE nearer than this to its stop.
+        m = ccfg.swing_hfe_margin
+        self.hfe_guard = None if m is None else {
+            leg: robot.hfe_limits[leg] + np.array([float(m), -float(m)]) for leg in robot.legs}
+        self.guarded = 0  # control ticks the guard lowered the swing reference
         self.attitude_follow = float(ccfg.attitude_follow)
         self.acc_max = max_angular_acceleration(robot.inertia, robot.mass, stability_margin)
         self.attitude = AttitudeSpline(0.0, 1.0, np.zeros(2), np.zeros(2), np.zeros(2))
@@ -163,6 +169,38 @@ class PhaseExecutor:
         self.touchdown(leg, centre)
         self.touched_at = t
 
+    def _hfe(self, leg: str, foot: NDArray, com: NDArray, rot: NDArray) -> float:
+        """The leg's HFE angle [rad] with its foot centre at ``foot`` and the trunk at the CoM
+        ``com`` with orientation ``rot`` (planar two-link IK in the trunk frame)."""
+        r = self.robot
+        hip = com + rot @ (r.hips[leg] - r.com_offset)
+        rel = rot.T @ (foot - hip)
+        return float(hfe_angle(rel[:2], np.array(rel[2]), r.hfe_offset, r.thigh, r.shank,
+                               r.knee_sign[leg]))
+
+    def _guard_hfe(self, leg: str, p: NDArray, v: NDArray, com: NDArray, rot: NDArray
+                   ) -> tuple[NDArray, NDArray]:
+        """The swing reference lowered, as little as needed (bisection on its height), so that
+        the leg's HFE keeps ``controller.swing_hfe_margin`` from its stop; unchanged if it does.
+        Lifting a foot that trails far behind its hip (a front leg, knee backward) or leads far
+        ahead of it (a hind leg, knee forward) folds the HFE towards its stop; lower, the leg
+        is straighter."""
+        lo, hi = self.hfe_guard[leg]
+        if lo <= self._hfe(leg, p, com, rot) <= hi:
+            return p, v
+        z_low = min(float(self.liftoff[2]), float(self.target[2]), float(p[2]))
+        q = p.copy()
+        q[2] = z_low
+        if not lo <= self._hfe(leg, q, com, rot) <= hi:
+            return p, v  # lowering cannot help: leave the reference as planned
+        a, b = z_low, float(p[2])
+        for _ in range(10):  # highest height in range, to ~0.1 mm
+            q[2] = 0.5 * (a + b)
+            a, b = (q[2], b) if lo <= self._hfe(leg, q, com, rot) <= hi else (a, q[2])
+        q[2] = a
+        self.guarded += 1
+        return q, np.array([v[0], v[1], min(float(v[2]), 0.0)])
+
     def touchdown(self, leg: str, centre: NDArray) -> None:
         """Record where a swing foot actually landed (its centre) [m]."""
         self.feet[leg] = np.asarray(centre, float).copy()
@@ -217,6 +255,8 @@ class PhaseExecutor:
                 p = p - np.array([0.0, 0.0, self.reach_down * frac])
                 v = v - np.array([0.0, 0.0, self.reach_down / max(self.reach_time, 1e-3)
                                   if frac < 1 else 0.0])
+            if self.hfe_guard is not None:
+                p, v = self._guard_hfe(swinging, p, v, np.array([xy[0], xy[1], z]), rot)
             pos[swinging], vel[swinging] = p, v
         return Reference(
             com_pos=np.array([xy[0], xy[1], z]),

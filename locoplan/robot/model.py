@@ -43,7 +43,7 @@ class RobotModel:
     (robot config); thigh, shank [m]: HFE to KFE and KFE to foot centre; hfe_range: leg -> (lo,
     hi) HFE angles [rad] the planner keeps a leg within (the joint's range less
     robot.hfe_margin); knee_sign: leg -> +1 if the knee points backward (HFE = foot direction +
-    knee angle), -1 if forward.
+    knee angle), -1 if forward; hfe_limits: leg -> (lo, hi) the HFE joint's range itself [rad].
     """
 
     name: str
@@ -66,6 +66,7 @@ class RobotModel:
     shank: float
     hfe_range: dict[str, NDArray]
     knee_sign: dict[str, float]
+    hfe_limits: dict[str, NDArray]
 
     @property
     def com_height(self) -> float:
@@ -154,10 +155,11 @@ def load_robot(cfg) -> RobotModel:
     thigh = float(np.mean([np.linalg.norm(d.xanchor[kfe_id[leg]] - h) for h, leg in zip(hfe, legs)]))
     shank = float(np.mean([np.linalg.norm(feet[leg] - d.xanchor[kfe_id[leg]]) for leg in legs]))
     margin = float(cfg.hfe_margin)
-    hfe_range = {}
+    hfe_range, hfe_limits = {}, {}
     for leg in legs:
         lo, hi = m.jnt_range[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")]
         hfe_range[leg] = np.array([lo + margin, hi - margin])
+        hfe_limits[leg] = np.array([lo, hi])
     knee_sign = {leg: -float(np.sign(nominal_q[leg][2])) for leg in legs}
     foot_r = float(cfg.foot_radius)
     base_height = float(-np.mean([f[2] for f in feet.values()]) + foot_r)
@@ -189,6 +191,7 @@ def load_robot(cfg) -> RobotModel:
         shank=shank,
         hfe_range=hfe_range,
         knee_sign=knee_sign,
+        hfe_limits=hfe_limits,
     )
     return model
 
