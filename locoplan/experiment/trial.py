@@ -25,6 +25,7 @@ import numpy as np
 from locoplan.control.executor import PhaseExecutor
 from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.artifacts import keep_trial_files
+from locoplan.experiment.checks import check_run_config
 from locoplan.experiment.outcome import OutcomeMonitor
 from locoplan.perturb.map import PerceivedMap, map_errors, write_map_picture
 from locoplan.perturb.world import (
@@ -48,6 +49,7 @@ class Scenario:
     """Everything a trial needs, built (and so validated) before any simulation starts."""
 
     def __init__(self, cfg) -> None:
+        check_run_config(cfg)
         self.cfg = cfg
         self.rng = np.random.default_rng(int(cfg.seed))
         # compose_config already folded any sidecar into cfg.terrain: every key is final.
