@@ -139,3 +139,19 @@ def test_the_paper_figures_are_printed_only_beside_the_terrains_the_paper_measur
     assert paper_line({"image"}) is None and paper_line({"flat", "ramp"}) is None
     both = paper_line({"stairs", "gap", "flat"})
     assert "stairs" in both and "gap" in both and "pallet" not in both
+
+
+def test_a_damaged_trial_json_is_named_not_silently_dropped(tmp_path, capsys):
+    """A trial.json that is not JSON, or is {}: the report warns on stderr, names it in
+    report.md and counts only the real records (it had reported 'trials: 2' of 3 silently, and
+    crashed on {})."""
+    sweep = _sweep(tmp_path / "s", HAND)
+    (sweep / f"t-{HAND[0]['trial_id']}" / "trial.json").write_text("{not json")
+    (sweep / f"t-{HAND[1]['trial_id']}" / "trial.json").write_text("{}")
+    md = write_report(sweep, tmp_path / "r").read_text()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(e.startswith("warning: ") and e.endswith("not counted")
+                                 for e in err)
+    assert "unreadable or not a JSON object" in err[0]
+    assert "not a trial record" in err[1]
+    assert f"- trials: {len(HAND) - 2} " in md and "2 damaged trial.json not counted" in md

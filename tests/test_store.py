@@ -86,6 +86,7 @@ def test_table_puts_swept_keys_first_and_expands_the_point():
 def test_index_finds_trials_by_hash_whatever_their_tag(tmp_path):
     (tmp_path / "old_tag-s0-0123456789ab").mkdir()
     (tmp_path / "not-a-trial").mkdir()
-    store.write_record(tmp_path / "old_tag-s0-0123456789ab", {"trial_id": "0123456789ab"})
+    rec = {"trial_id": "0123456789ab", "success": False, "reason": "fell"}
+    store.write_record(tmp_path / "old_tag-s0-0123456789ab", rec)
     assert list(store.index_trials(tmp_path)) == ["0123456789ab"]
-    assert store.load_records(tmp_path) == [{"trial_id": "0123456789ab"}]
+    assert store.load_records(tmp_path) == [rec]

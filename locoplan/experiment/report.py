@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -65,9 +66,11 @@ def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float,
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-def trials_frame(sweep_dir: Path) -> tuple[pd.DataFrame, list[str]]:
-    """All finished trials of a sweep (one row each, as in trials.csv) and the swept keys."""
-    records = store.load_records(sweep_dir)
+def trials_frame(sweep_dir: Path, damaged: list[tuple[Path, str]] | None = None
+                 ) -> tuple[pd.DataFrame, list[str]]:
+    """All finished trials of a sweep (one row each, as in trials.csv) and the swept keys; a
+    damaged trial.json is not counted and, with ``damaged`` given, listed there."""
+    records = store.load_records(sweep_dir, damaged)
     if not records:
         raise SweepError(str(sweep_dir), "holds no finished trials (no */trial.json)")
     swept = list((store.read_sweep_yaml(sweep_dir).get("grid") or {}).get("swept") or {})
@@ -235,7 +238,10 @@ def write_report(sweep_dir: Path, out: Path | None = None) -> Path:
     what = f"--out '{out}'" if out is not None else str(sweep_dir)
     out = Path(out) if out is not None else sweep_dir
     check_out_dir(out, what)
-    df, keys = trials_frame(sweep_dir)
+    damaged: list[tuple[Path, str]] = []
+    df, keys = trials_frame(sweep_dir, damaged)
+    for path, why in damaged:  # never a silent undercount
+        print(f"warning: {path}: {why}; not counted", file=sys.stderr)
     make_dirs(out, what)
     grid_keys = [k for k in keys if k != "planner"]
     summary = summarize(df, grid_keys)
@@ -251,7 +257,9 @@ def write_report(sweep_dir: Path, out: Path | None = None) -> Path:
     lines = [f"# Sweep report: {meta.get('name', sweep_dir.name)}", "",
              f"- overrides: `{overrides}`, seeds 0..{int(meta.get('seeds', 1)) - 1}",
              f"- commit: `{git.get('commit')}`{dirty}; started {meta.get('started', '-')}",
-             f"- trials: {len(df)} ({counts})", "",
+             f"- trials: {len(df)} ({counts})"
+             + (f"; {len(damaged)} damaged trial.json not counted: "
+                + ", ".join(f"`{p.parent.name}`" for p, _ in damaged) if damaged else ""), "",
              "## Results per grid point and planner", "",
              ("Success rate over all trials (error, crashed and timeout count as failures); "
               "speed over successful trials."), "", md_table(summary), ""]

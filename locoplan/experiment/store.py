@@ -170,17 +170,24 @@ def write_record(trial_dir: Path, record: Mapping[str, Any], log: str = "") -> N
     atomic_write_text(trial_dir / TRIAL_JSON, to_json(record))
 
 
-def load_records(sweep_dir: Path) -> list[dict[str, Any]]:
+def load_records(sweep_dir: Path, damaged: list[tuple[Path, str]] | None = None
+                 ) -> list[dict[str, Any]]:
     """Every finished trial's record in ``sweep_dir``, sorted by trial id.
 
     One record per grid point and seed: when a resumed sweep reran a point under a new hash (a
     default in configs/ or the terrain file changed), the newest trial.json supersedes the
-    older one, whose folder stays on disk but no longer counts.
+    older one, whose folder stays on disk but no longer counts. A trial.json that exists but is
+    not a record (unreadable, not JSON, or without ``success`` and ``reason``) does not count
+    either; with ``damaged`` given, (its path, why) is appended there.
     """
     newest: dict[str, tuple[float, dict[str, Any]]] = {}
     for tid, p in sorted(index_trials(sweep_dir).items()):
         rec = read_record(p)
-        if rec is None:
+        if rec is None or "success" not in rec or "reason" not in rec:
+            if damaged is not None and (p / TRIAL_JSON).exists():
+                why = ("not a trial record (no success and reason)" if rec is not None
+                       else "unreadable or not a JSON object")
+                damaged.append((p / TRIAL_JSON, why))
             continue
         point = rec.get("point")
         key = json.dumps(point, sort_keys=True, default=str) if point else f"id:{tid}"
