@@ -32,7 +32,8 @@ def test_bad_override_prints_one_line_and_exits_2_writing_nothing(configs, cli, 
 
 @pytest.mark.parametrize("args", [["--seeds", "0"], ["--jobs", "0"], ["--retry-failed"],
                                   ["--backend", "ray", "--trial-fn", "nomodule:fn"],
-                                  ["--address", "auto"], ["--preset", "nosuch"]])
+                                  ["--address", "auto"], ["--preset", "nosuch"],
+                                  ["--timeout", "-5"], ["--timeout", "nan"]])
 def test_bad_options_exit_2(configs, cli, tmp_path, args):
     r = cli("sweep", "--name", "x", "--out", tmp_path / "x", *args)
     assert r.exit_code == 2 and r.stderr.startswith("error: ")
@@ -97,3 +98,29 @@ def test_presets_describe_the_two_sweeps_of_the_issue():
     assert paper.seeds == 50
     assert "terrain.gap_width=0.10,0.15,0.20,0.25,0.30" in gaps.overrides
     assert "terrain=gap" in gaps.overrides
+
+
+def test_a_second_writer_of_a_running_sweep_is_refused(configs, tmp_path):
+    """--resume on a folder another sweep is writing right now: refused in one line (it had run
+    every trial twice into the same folders); the lock goes with its holder."""
+    from locoplan.experiment import store
+    from locoplan.experiment.store import SweepError
+    from locoplan.experiment.sweep import run_sweep
+
+    out = tmp_path / "busy"
+    held = store.lock_sweep(out)
+    with pytest.raises(SweepError, match="is being written by another sweep right now"):
+        run_sweep([], "busy", 1, out_dir=out, resume=True, trial_fn=st.fn("fake"))
+    held.close()  # the holder ended: the folder is free again
+    s = run_sweep([], "busy", 1, out_dir=out, resume=True, trial_fn=st.fn("fake"))
+    assert s.ran == 1
+
+
+def test_a_sweep_yaml_that_is_not_yaml_is_one_line(configs, cli, tmp_path):
+    out = tmp_path / "broken"
+    out.mkdir()
+    (out / "sweep.yaml").write_text("name: [unclosed\n")
+    r = cli("sweep", "--name", "broken", "--out", out, "--resume", "--trial-fn", st.fn("fake"))
+    assert r.exit_code == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "sweep.yaml" in lines[0] and "it is not YAML" in lines[0]

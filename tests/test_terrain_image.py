@@ -256,3 +256,14 @@ def test_derived_hole_threshold_on_generated_terrains(overrides, holes):
         return
     np.testing.assert_array_equal(hm.z < derived, hm.z < hm.hole_below)
     assert (hm.z < derived).any()
+
+
+def test_a_sidecar_that_is_not_utf8_is_one_line(tmp_path):
+    from locoplan.errors import TerrainError
+    from locoplan.terrain.image import read_sidecar
+
+    png = tmp_path / "m.png"
+    png.write_bytes(b"")
+    (tmp_path / "m.yaml").write_bytes(b"resolution: 0.02\nname: \xff\xfe\n")
+    with pytest.raises(TerrainError, match="expected UTF-8 YAML text"):
+        read_sidecar(png)

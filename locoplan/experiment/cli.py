@@ -8,6 +8,7 @@ crashed or timeout exits 1 after listing them.
 
 from __future__ import annotations
 
+import math
 import re
 from enum import Enum
 from pathlib import Path
@@ -119,6 +120,9 @@ def sweep(
                                  "name (letters, digits, '_', '-', '.'); pass --name")
         if name is None:
             raise SweepError("--name", "a sweep needs a name (or an --out folder, or a --preset)")
+        if not math.isfinite(timeout) or timeout < 0:
+            raise SweepError(f"--timeout {timeout:g}", "expected a number of seconds >= 0 "
+                             "(0: no limit)")
         summary = run_sweep(
             ovs, name, seeds if seeds is not None else 1, out_dir=out, jobs=jobs,
             backend=backend.value, address=address, resume=resume, retry_failed=retry_failed,

@@ -257,12 +257,41 @@ def _cell(v: Any) -> Any:
     return v
 
 
+LOCK_FILE = ".sweep.lock"
+
+
+def lock_sweep(sweep_dir: Path):
+    """Hold the sweep folder's lock for as long as the returned file stays open (the sweep's
+    run); SweepError when another sweep holds it (a second ``--resume`` on a running sweep had
+    run every trial twice into the same folders). The kernel drops the lock when its holder
+    dies, even by SIGKILL, so a killed sweep never leaves the folder locked."""
+    import fcntl
+
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    f = open(sweep_dir / LOCK_FILE, "a+")  # noqa: SIM115 -- held open for the whole sweep
+    try:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.close()
+        raise SweepError(str(sweep_dir), "is being written by another sweep right now; wait "
+                         "for it to end, or use another --out") from None
+    return f
+
+
 def read_sweep_yaml(sweep_dir: Path) -> dict[str, Any]:
     path = sweep_dir / SWEEP_YAML
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except OSError:
         return {}
+    except UnicodeDecodeError:
+        raise SweepError(str(path), "expected the sweep.yaml a sweep writes: it is not UTF-8 "
+                         "text") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise SweepError(str(path), "expected the sweep.yaml a sweep writes: it is not YAML ("
+                         + " ".join(str(exc).split())[:200] + ")") from None
     return data if isinstance(data, dict) else {}
 
 

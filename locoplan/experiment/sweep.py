@@ -164,7 +164,7 @@ def _check_options(name: str, seeds: int, jobs: int | None, backend: str, addres
         check_ray()
     if address and backend != "ray":
         raise SweepError(f"--address {address}", "joining a cluster needs --backend ray")
-    if timeout_s is not None and timeout_s <= 0:
+    if timeout_s is not None and not timeout_s > 0:  # nan too
         raise SweepError(f"--timeout {timeout_s}", "expected a positive number of seconds")
     if retries < 0:
         raise SweepError(f"--retries {retries}", "expected 0 or more")
@@ -226,6 +226,7 @@ def run_sweep(
         raise SweepError(str(out), "already holds a sweep; pass --resume to continue it "
                          "(or choose another --name/--out)")
 
+    lock = store.lock_sweep(out)  # held until this function returns  # noqa: F841
     settings = {"trial_fn": trial_fn, "backend": backend, "jobs": jobs,
                 "timeout_s": timeout_s, "retries": retries, "keep": keep}
     store.write_sweep_yaml(out, _meta(name, grid, seeds, base_cfg, len(planned), settings,

@@ -71,7 +71,9 @@ def read_sidecar(path: Path) -> dict[str, Any]:
         return {}
     what = f"terrain sidecar '{side}'"
     try:
-        data = yaml.safe_load(side.read_text())
+        data = yaml.safe_load(side.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise TerrainError(what, "expected UTF-8 YAML text") from None
     except (OSError, yaml.YAMLError) as exc:
         raise TerrainError(what, "expected readable YAML: " + " ".join(str(exc).split())) from None
     if data is None:
