@@ -1,9 +1,9 @@
-name: acc13
-started: '2026-12-16T21:38:07+00:00'
+name: val_ps
+started: '2026-12-16T22:20:07+00:00'
 overrides:
 - planner=coupled
 - terrain=paper_stones
-- errors=map_offset_noise,push20
+- errors=map_offset_noise,none
 seeds: 20
 grid:
   base_overrides:
@@ -12,7 +12,7 @@ grid:
   swept:
     errors:
     - map_offset_noise
-    - push20
+    - none
   points: 2
   trials: 40
 trial_fn: locoplan.experiment.trial:run_trial
@@ -20,8 +20,9 @@ backend: local
 jobs: 2
 timeout_s: 900.0
 retries: 0
+keep: none
 git:
-  commit: 8dfc87d7a4d35a311b8f572a9f153383153a0993
+  commit: 1569792c9a903915eb28aa71ef762980647770b1
   dirty: false
 versions:
   python: 3.11.7
@@ -190,6 +191,7 @@ base_config:
     late_reach_time: 0.15
     normal_window: 0.1
     normal_band: 0.04
+    swing_hfe_margin: 0.05
     apex_window:
     - 0.35
     - 0.65

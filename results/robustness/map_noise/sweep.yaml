@@ -1,5 +1,5 @@
 name: robustness_map_noise
-started: '2026-12-16T22:07:09+00:00'
+started: '2026-12-16T22:32:01+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: none
 git:
-  commit: 087a6bc86f48a7baadd6830586282165821414ed
+  commit: 1569792c9a903915eb28aa71ef762980647770b1
   dirty: false
 versions:
   python: 3.11.7
@@ -195,6 +195,7 @@ base_config:
     late_reach_time: 0.15
     normal_window: 0.1
     normal_band: 0.04
+    swing_hfe_margin: 0.05
     apex_window:
     - 0.35
     - 0.65
