@@ -8,10 +8,10 @@ turns them into torques (through errors.actuation's delay, noise and motor lag w
 steps at 1 kHz (errors.world's pushes on the trunk, its drawn friction); at the phase end the swing foot's touch-down is
 recorded and the planner replans.
 
-Map errors (``errors.map``, locoplan/perturb/map.py): the planner, its cost map and the
-executor's swing clearance read the perceived map (``Scenario.map``), rebuilt at the replans;
-the simulator, the outcome monitor (gaps, falls, the goal) and the contact normals of the
-whole-body controller read the true one (``Scenario.heightmap``).
+Map errors (``errors.map``, locoplan/perturb/map.py): the planner, its cost map, the
+executor's swing clearance and the contact normals (a plane fitted to the perceived map) read
+the perceived map (``Scenario.map``), rebuilt at the replans; the simulator and the outcome
+monitor (gaps, falls, the goal) read the true one (``Scenario.heightmap``).
 """
 
 from __future__ import annotations
