@@ -1,18 +1,20 @@
-name: val_s12
-started: '2026-12-16T22:28:32+00:00'
+name: ablation_stones12
+started: '2026-12-16T22:45:16+00:00'
 overrides:
-- planner=coupled
 - terrain=stepping_stones
 - terrain.pos_jitter=0.12
+- planner=coupled_guess,coupled_small_box
 seeds: 20
 grid:
   base_overrides:
-  - planner=coupled
   - terrain=stepping_stones
   - terrain.pos_jitter=0.12
-  swept: {}
-  points: 1
-  trials: 20
+  swept:
+    planner:
+    - coupled_guess
+    - coupled_small_box
+  points: 2
+  trials: 40
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
@@ -20,7 +22,7 @@ timeout_s: 900.0
 retries: 0
 keep: none
 git:
-  commit: 1569792c9a903915eb28aa71ef762980647770b1
+  commit: f8482d2e8b5ba69b6d270263cb02d4337c364e2c
   dirty: false
 versions:
   python: 3.11.7
