@@ -66,14 +66,15 @@ class PhaseExecutor:
         self.airborne = False
         self._swing_t0 = 0.0
         self._swing_T = 1.0
-        # Attitude: follow this fraction of the support plane's roll and pitch, with the
-        # flywheel model's acceleration bound for the planner's stability margin.
         # Swing HFE guard: the swing reference is lowered (towards the lower of its lift-off and
         # touch-down heights) where it would turn the leg's HFE nearer than this to its stop.
         m = ccfg.swing_hfe_margin
         self.hfe_guard = None if m is None else {
             leg: robot.hfe_limits[leg] + np.array([float(m), -float(m)]) for leg in robot.legs}
+        self._hip_from_com = {leg: robot.hips[leg] - robot.com_offset for leg in robot.legs}
         self.guarded = 0  # control ticks the guard lowered the swing reference
+        # Attitude: follow this fraction of the support plane's roll and pitch, with the
+        # flywheel model's acceleration bound for the planner's stability margin.
         self.attitude_follow = float(ccfg.attitude_follow)
         self.acc_max = max_angular_acceleration(robot.inertia, robot.mass, stability_margin)
         self.attitude = AttitudeSpline(0.0, 1.0, np.zeros(2), np.zeros(2), np.zeros(2))
@@ -173,8 +174,7 @@ class PhaseExecutor:
         """The leg's HFE angle [rad] with its foot centre at ``foot`` and the trunk at the CoM
         ``com`` with orientation ``rot`` (planar two-link IK in the trunk frame)."""
         r = self.robot
-        hip = com + rot @ (r.hips[leg] - r.com_offset)
-        rel = rot.T @ (foot - hip)
+        rel = rot.T @ (foot - (com + rot @ self._hip_from_com[leg]))
         return float(hfe_angle(rel[:2], np.array(rel[2]), r.hfe_offset, r.thigh, r.shank,
                                r.knee_sign[leg]))
 
