@@ -71,7 +71,7 @@ def _fork_context():
     return _FORK
 
 
-def _forked_worker(spec_path: str, log_path: str, env: dict[str, str], cwd: str) -> None:
+def _forked_worker(spec: dict[str, Any], log_path: str, env: dict[str, str], cwd: str) -> None:
     """Body of a forked worker: the sweep's environment and working directory as they are now
     (the server holds those of its own start), its output into the trial's log, then
     :func:`worker_main`. Variables read only when a library is imported (e.g.
@@ -94,7 +94,6 @@ def _forked_worker(spec_path: str, log_path: str, env: dict[str, str], cwd: str)
     os.dup2(fd, 1)
     os.dup2(fd, 2)
     os.close(fd)
-    spec = json.loads(Path(spec_path).read_text(encoding="utf-8"))
     sys.path[:0] = [p for p in spec["sys_path"] if p not in sys.path]
     worker_main(spec)
     sys.stdout.flush()
@@ -220,7 +219,7 @@ def worker_main(spec: dict[str, Any]) -> None:
     """Entry point of a worker process: run the trial function, write its result file, exit."""
     import faulthandler
 
-    _set_parent_death_signal(int(spec.get("parent_pid") or os.getppid()))
+    _set_parent_death_signal(os.getppid())
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # ignored stays ignored (nohup, &)
         signal.signal(signal.SIGINT, signal.SIG_DFL)
     faulthandler.enable()
@@ -294,12 +293,11 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
         (tmp / "config.yaml").write_text(task.config_yaml, encoding="utf-8")
         spec = {"trial_fn": task.trial_fn, "config": str(tmp / "config.yaml"),
                 "out_dir": str(out_dir), "result": str(tmp / "result.json"),
-                "sys_path": list(task.sys_path), "parent_pid": None, "keep": task.keep}
-        (tmp / "spec.json").write_text(json.dumps(spec), encoding="utf-8")
+                "sys_path": list(task.sys_path), "keep": task.keep}
         t0 = time.monotonic()
         timed_out = False
         live = live if live is not None else LiveProcesses()
-        proc = live.start(_forked_worker, str(tmp / "spec.json"), str(tmp / "log.txt"),
+        proc = live.start(_forked_worker, spec, str(tmp / "log.txt"),
                           dict(os.environ), os.getcwd())
         if proc is None:
             return Outcome(task.trial_id, {"status": "interrupted"})
