@@ -8,7 +8,6 @@ crashed or timeout exits 1 after listing them.
 
 from __future__ import annotations
 
-import math
 import re
 from enum import Enum
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import Annotated
 import typer
 
 from locoplan.errors import LocoplanError
-from locoplan.experiment.executors import DEFAULT_TRIAL_FN
+from locoplan.experiment.executors import DEFAULT_TRIAL_FN, KEEP
 from locoplan.experiment.sweep import DEFAULT_TIMEOUT_S, NAME_PATTERN, SweepSummary
 
 MAX_LISTED = 20
@@ -28,10 +27,8 @@ class Backend(str, Enum):
     ray = "ray"
 
 
-class Keep(str, Enum):
-    failures = "failures"
-    all = "all"
-    none = "none"
+Keep = Enum("Keep", {k: k for k in KEEP}, type=str)
+"""``--keep``'s choices (executors.KEEP)."""
 
 
 def _shipped_presets() -> list[str]:
@@ -120,13 +117,10 @@ def sweep(
                                  "name (letters, digits, '_', '-', '.'); pass --name")
         if name is None:
             raise SweepError("--name", "a sweep needs a name (or an --out folder, or a --preset)")
-        if not math.isfinite(timeout) or timeout < 0:
-            raise SweepError(f"--timeout {timeout:g}", "expected a number of seconds >= 0 "
-                             "(0: no limit)")
         summary = run_sweep(
             ovs, name, seeds if seeds is not None else 1, out_dir=out, jobs=jobs,
             backend=backend.value, address=address, resume=resume, retry_failed=retry_failed,
-            timeout_s=timeout if timeout > 0 else None, retries=retries, trial_fn=trial_fn,
+            timeout_s=None if timeout == 0 else timeout, retries=retries, trial_fn=trial_fn,
             keep=keep.value,
         )
     except LocoplanError as exc:

@@ -165,7 +165,8 @@ def _check_options(name: str, seeds: int, jobs: int | None, backend: str, addres
     if address and backend != "ray":
         raise SweepError(f"--address {address}", "joining a cluster needs --backend ray")
     if timeout_s is not None and not timeout_s > 0:  # nan too
-        raise SweepError(f"--timeout {timeout_s}", "expected a positive number of seconds")
+        raise SweepError(f"--timeout {timeout_s:g}", "expected a positive number of seconds "
+                         "(on the command line 0: no limit)")
     if retries < 0:
         raise SweepError(f"--retries {retries}", "expected 0 or more")
     if keep not in KEEP:
