@@ -33,6 +33,7 @@ from locoplan.perturb.world import (
     ErrorParams,
     Pushes,
     StateSensor,
+    control_steps,
     draw_friction,
     error_rng,
 )
@@ -94,8 +95,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     # The controller's cones keep their configured mu: it does not know a drawn one.
     ctrl = WholeBodyController(robot, sim.m, cfg.controller, friction=controller_friction(cfg))
     dt = float(cfg.sim.dt)
-    n_sub = max(1, round(1.0 / (float(cfg.controller.rate) * dt)))
-    monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim, cfg.scoring, control_dt=n_sub * dt)
+    n_sub = control_steps(cfg)
+    control_dt = n_sub * dt
+    monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim, cfg.scoring, control_dt=control_dt)
     d = sim.d
     settle = float(cfg.sim.settle_time)
     # What the controller and planner read (obs: d itself when errors.state is off); the
@@ -103,7 +105,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     sensor = StateSensor(sim.m, errs.state, error_rng(seed, "state"))
     motors = Actuator(errs.actuation, sim.m.nu, n_sub, dt, robot.torque_limit,
                       error_rng(seed, "actuation"))
-    pushes = Pushes(errs.world, robot.trunk_body, settle, float(cfg.sim.max_time), n_sub * dt,
+    pushes = Pushes(errs.world, robot.trunk_body, settle, float(cfg.sim.max_time), control_dt,
                     error_rng(seed, "push"))
     obs = sensor.observe(d)
     feet0 = {leg: obs.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
@@ -113,7 +115,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     # without errors.map)
     ex.set_map(seen.heightmap, true_map=seen.heightmap is hm)
     com0, _ = ctrl.com_state(obs)
-    start_x = float(ctrl.com_state(d)[0][0])
+    start_x = float(d.subtree_com[robot.trunk_body][0])  # the truth
     lateral = float(hm.start[1])
 
     plans: list[PhasePlan] = []
@@ -123,7 +125,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     late_reach = False
     planning_ms: list[float] = []
     log: dict[str, list] = {k: [] for k in ("time", "qpos", "qvel", "contacts", "com", "feet")}
-    sites = [robot.leg_index[leg].site for leg in robot.legs]
+    sites = np.array([robot.leg_index[leg].site for leg in robot.legs])
     ctrl_ms: list[float] = []
     reason = None
     landed = None
@@ -198,7 +200,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             sim.step(motors.apply(tau), n_sub)
             obs = sensor.observe(d)
             com_now = ctrl.com_state(obs)
-            com = com_now[0] if obs is d else ctrl.com_state(d)[0]  # the truth
+            com = com_now[0] if obs is d else d.subtree_com[robot.trunk_body].copy()  # truth
             log["time"].append(sim.time)
             log["qpos"].append(d.qpos.copy())
             log["qvel"].append(d.qvel.copy())
@@ -257,6 +259,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         },
         "seed": int(cfg.seed),
     }
+    com_path = np.array(log["com"])
     if out_dir is not None:
         out_dir = Path(out_dir)
         np.savez_compressed(
@@ -268,7 +271,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             base_angvel=np.array(log["qvel"])[:, 3:6] if log["qvel"] else np.zeros((0, 3)),
             joint_pos=np.array(log["qpos"])[:, 7:] if log["qpos"] else np.zeros((0, 12)),
             foot_contacts=np.array(log["contacts"], dtype=bool),
-            com=np.array(log["com"]),
+            com=com_path,
             legs=np.array(robot.legs),
             foot_pos=np.array(log["feet"]).reshape(-1, len(robot.legs), 3),
             foot_radius=float(robot.foot_radius),
@@ -280,11 +283,10 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             sm = seen.heightmap
             np.savez_compressed(out_dir / "map_seen.npz", z=sm.z, resolution=sm.resolution,
                                 origin=np.array(sm.origin, float))
-            write_map_picture(out_dir / "map_seen.png", hm, seen.heightmap, np.array(log["com"]))
+            write_map_picture(out_dir / "map_seen.png", hm, seen.heightmap, com_path)
     result["_plans"] = plans
-    result["_touchdowns"] = touchdowns
     result["_control_ms"] = ctrl_ms
-    result["_com_path"] = np.array(log["com"])
+    result["_com_path"] = com_path
     result["_scenario"] = sc
     return result
 

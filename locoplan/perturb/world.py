@@ -209,10 +209,15 @@ class ErrorParams:
         return out
 
 
+def control_steps(cfg) -> int:
+    """Physics steps per control tick (the trial loop's; experiment/checks.py makes sure the
+    control period is a whole number of them)."""
+    return max(1, round(1.0 / (float(cfg.controller.rate) * float(cfg.sim.dt))))
+
+
 def control_period(cfg) -> float:
     """[s] one control tick: a whole number of physics steps (as the trial loop runs it)."""
-    dt = float(cfg.sim.dt)
-    return max(1, round(1.0 / (float(cfg.controller.rate) * dt))) * dt
+    return control_steps(cfg) * float(cfg.sim.dt)
 
 
 # -- state -----------------------------------------------------------------------------------
@@ -241,7 +246,6 @@ class StateSensor:
         self._n = 0
         self._dq = np.zeros(4)
         self._q = np.zeros(4)
-        self.last_error = np.zeros((4, 3))  # pos, rot, linvel, angvel of the last observation
 
     def observe(self, d: mujoco.MjData) -> mujoco.MjData:
         if not self.active:
@@ -253,7 +257,6 @@ class StateSensor:
         self._t_prev = t
         err = self._bias + self.p.noise[:, None] * self.rng.standard_normal((4, 3))
         err[0] += self.p.pos_drift_rate * t
-        self.last_error = err
         self._sq += (err * err).sum(axis=1)
         self._n += 1
 
@@ -352,8 +355,7 @@ class Actuator:
 class Push:
     t: float              # [s] start (a control tick)
     impulse: NDArray      # (3,) [N s] world frame, horizontal
-    ticks: int            # control ticks the force is held
-    duration: float       # [s] ticks * control period
+    duration: float       # [s] held this long: a whole number of control periods
 
 
 class Pushes:
@@ -366,7 +368,6 @@ class Pushes:
     def __init__(self, params: WorldParams, trunk_body: int, settle: float, max_time: float,
                  control_dt: float, rng: np.random.Generator) -> None:
         self.body = trunk_body
-        self.dt = control_dt
         self.schedule: list[Push] = []
         self.active = params.pushes
         if not self.active:
@@ -380,7 +381,7 @@ class Pushes:
             yaw = rng.uniform(params.push_yaw_min, params.push_yaw_max)
             t = round(t / control_dt) * control_dt
             imp = mag * np.array([math.cos(yaw), math.sin(yaw), 0.0])
-            self.schedule.append(Push(t, imp, ticks, ticks * control_dt))
+            self.schedule.append(Push(t, imp, ticks * control_dt))
         self._on = False
 
     def force(self, t: float) -> NDArray:
