@@ -47,39 +47,37 @@ def trial_json(res: dict) -> dict:
 
 
 def write_trial_artifacts(out_dir: Path, cfg, scenario, res: dict) -> None:
-    """``locoplan plan``'s files beside config.yaml and trajectory.npz: trial.json, plan.json,
-    terrain.png, then trial.png and side.png drawn from those files (as ``locoplan show``)."""
-    from locoplan.experiment.pictures import load_seen_map, load_trial_data, write_trial_pictures
+    """``locoplan plan``'s files beside config.yaml and trajectory.npz: trial.json, terrain.png,
+    then what a sweep keeps (:func:`keep_trial_files`): plan.json, trial.png and side.png,
+    drawn from the numbers as the files hold them (so ``locoplan show`` redraws them alike)."""
     from locoplan.terrain import write_terrain_picture
 
     out_dir = Path(out_dir)
     write_json(out_dir / "trial.json", trial_json(res))
-    write_json(out_dir / "plan.json", plan_record(res.get("_plans", [])))
     write_terrain_picture(scenario.costmap, out_dir / "terrain.png")
-    write_trial_pictures(out_dir, load_trial_data(out_dir), scenario.heightmap,
-                         scenario.costmap, fall_angle=float(cfg.sim.fall_angle),
-                         seen_map=load_seen_map(out_dir))
+    _plan_and_pictures(cfg, out_dir, res, scenario)
 
 
 def keep_trial_files(cfg, out_dir: Path, res: dict) -> dict:
     """What a sweep keeps of a trial (``sweep --keep``, as ``run_trial.keep``): plan.json,
     trial.png and side.png, written beside its trajectory.npz. Returns the fields it adds to
     the trial's record: ``keep_ms``, the time this took [ms]."""
-    from locoplan.experiment.pictures import TrialData, load_seen_map, write_trial_pictures
-    from locoplan.experiment.trial import Scenario
-
     t0 = time.perf_counter()
-    out_dir = Path(out_dir)
-    plan = plan_record(res.get("_plans", []))
-    write_json(out_dir / "plan.json", plan)
+    _plan_and_pictures(cfg, Path(out_dir), res, res["_scenario"])
+    return {"keep_ms": round((time.perf_counter() - t0) * 1e3, 1)}
+
+
+def _plan_and_pictures(cfg, out_dir: Path, res: dict, scenario) -> None:
+    from locoplan.experiment.pictures import TrialData, load_seen_map, write_trial_pictures
+
+    plan_text = to_json(plan_record(res.get("_plans", [])))
+    atomic_write_text(out_dir / "plan.json", plan_text)
     with np.load(out_dir / "trajectory.npz") as z:
         traj = {k: z[k] for k in z.files}
-    # the numbers as trial.json and plan.json will hold them (NaN as null), as show reads them
-    data = TrialData(json.loads(to_json(trial_json(res))), json.loads(to_json(plan)), traj)
-    sc = res.get("_scenario") or Scenario(cfg)
-    write_trial_pictures(out_dir, data, sc.heightmap, sc.costmap,
+    # the numbers as trial.json and plan.json hold them (NaN as null), as show reads them
+    data = TrialData(json.loads(to_json(trial_json(res))), json.loads(plan_text), traj)
+    write_trial_pictures(out_dir, data, scenario.heightmap, scenario.costmap,
                          fall_angle=float(cfg.sim.fall_angle), seen_map=load_seen_map(out_dir))
-    return {"keep_ms": round((time.perf_counter() - t0) * 1e3, 1)}
 
 
 keep_trial_files.files = ("plan.json", *PICTURES)  # type: ignore[attr-defined]
