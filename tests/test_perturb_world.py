@@ -285,3 +285,33 @@ def test_every_error_model_on_same_seed_same_numbers():
     assert [int((p["t"] - 1.0) // 0.3) for p in err["pushes"]] == list(range(len(err["pushes"])))
     assert err["pushes"] and err["pushes"][-1]["t"] < a["sim_time_s"]
     assert err["pos_rms"] > 0 and err["torque_noise_rms"] > 0
+
+
+def test_the_servo_loops_command_reaches_the_joints_k_ticks_later_and_its_torque_is_the_pd():
+    act = actuator(delay=0.008)  # 2 ticks
+    cmds = [np.full((3, 12), float(i)) for i in range(6)]
+    assert [act.delayed(c)[0, 0] for c in cmds] == [0, 0, 0, 1, 2, 3]
+    lag = actuator(bandwidth=1 / (2 * math.pi * 0.02))  # the per-step clip and motor lag
+    y = [lag.step_torque(np.full(12, 400.0))[0] for _ in range(3)]
+    assert y == [150.0, 150.0, 150.0]  # the lag starts at the clipped input and holds it
+    ramp = actuator(bandwidth=1 / (2 * math.pi * 0.02))
+    ramp.step_torque(np.zeros(12))
+    z = ramp.step_torque(np.full(12, 100.0))[0]
+    assert math.isclose(z, 100.0 * (1 - math.exp(-DT / 0.02)), rel_tol=1e-12)
+
+
+def servo_trial(servo, delay, seconds=2.6):
+    return run_trial(compose_config([
+        "terrain=flat", "planner=nominal", f"sim.max_time={seconds}",
+        f"controller.servo_loop={str(servo).lower()}", f"errors.actuation.delay={delay}"]))
+
+
+def test_a_12_ms_delay_spins_a_knee_past_its_speed_limit_unless_the_pd_runs_at_1_khz():
+    # With the joint PD in the torque held over a 4 ms tick, its damping overshoots the light
+    # lower leg within a tick; one tick of delay more and the swing knee oscillates at the
+    # first lift-off. Closed at every physics step on the joints' own encoders it does not.
+    held = servo_trial(False, 0.012)
+    assert held["reason"] == "joint_limit" and "kfe" in held["detail"]
+    servo = servo_trial(True, 0.012)
+    assert servo["reason"] == "timeout" and servo["distance_m"] > 0.15
+    assert servo["max_joint_speed_radps"] < 10.0 and servo["errors"]["delay_ticks"] == 3

@@ -78,6 +78,9 @@ class WholeBodyController:
         self.kd_swing = float(ccfg.kd_swing)
         self.kp_joint = float(ccfg.kp_joint)
         self.kd_joint = float(ccfg.kd_joint)
+        # True: the joint PD runs at every physics step on the tick's joint references
+        # (servo_torque); compute then also leaves the tick's command in self.command
+        self.servo = bool(ccfg.servo_loop)
         mu = ccfg.friction if friction is None else friction
         if mu is None:
             raise ValueError("controller.friction is null: pass the terrain's mu as friction=")
@@ -97,6 +100,13 @@ class WholeBodyController:
         self._sites = np.array([self.idx[leg].site for leg in self.legs])
         self._qvel = np.array([self.idx[leg].qvel for leg in self.legs])  # (4, 3)
         self._ctrl = np.array([self.idx[leg].ctrl for leg in self.legs])  # (4, 3)
+        self._qpos = np.array([self.idx[leg].qpos for leg in self.legs])  # (4, 3)
+        # per actuator: its joint's qpos and qvel index (the servo loop's encoders)
+        self._act_qpos = np.zeros(m.nu, dtype=int)
+        self._act_qvel = np.zeros(m.nu, dtype=int)
+        self._act_qpos[self._ctrl] = self._qpos
+        self._act_qvel[self._ctrl] = self._qvel
+        self.command = np.zeros((3, m.nu))  # servo loop: [tau_ff, q_ref, qd_ref] per actuator
         self._cone_G: NDArray | None = None
 
     # -- state read-out ------------------------------------------------------------------------
@@ -189,8 +199,26 @@ class WholeBodyController:
         t_pd = self.kp_joint * dq + self.kd_joint * (sol[:, :, 1] - d.qvel[self._qvel])
         tau = np.zeros(self.m.nu)
         tau[self._ctrl] = t_ff + t_pd
+        if self.servo:  # a new array each tick: an actuation delay line keeps the old ones
+            self.command = np.zeros((3, self.m.nu))
+            self.command[0, self._ctrl] = t_ff
+            self.command[1, self._ctrl] = d.qpos[self._qpos] + dq
+            self.command[2, self._ctrl] = sol[:, :, 1]
         self.demanded = tau
-        clipped = np.abs(tau) > self.tau_max
-        self.stats.torque_clipped += int(clipped.sum())
+        if not self.servo:  # the servo loop counts its steps' torques (record_demand)
+            self.stats.torque_clipped += int((np.abs(tau) > self.tau_max).sum())
         self.stats.ticks += 1
         return np.minimum(np.maximum(tau, -self.tau_max), self.tau_max)
+
+    def servo_torque(self, d: mujoco.MjData, command: NDArray) -> NDArray:
+        """The servo loop's torque (nu,) [N m] at this physics step, unclipped: the command's
+        feed-forward plus the joint PD from the joints' own encoders (d's qpos, qvel) to its
+        references (controller.servo_loop; HyQ's joint boards run this loop at 1 kHz)."""
+        return (command[0] + self.kp_joint * (command[1] - d.qpos[self._act_qpos])
+                + self.kd_joint * (command[2] - d.qvel[self._act_qvel]))
+
+    def record_demand(self, demanded: NDArray) -> None:
+        """The servo loop's tick: ``demanded`` (nu,) [N m], per joint the step's torque of the
+        largest magnitude, replaces compute's, for the torque-limit score and the stats."""
+        self.demanded = demanded
+        self.stats.torque_clipped += int((np.abs(demanded) > self.tau_max).sum())

@@ -84,6 +84,25 @@ def _percentile(xs: list[float], q: float) -> float:
     return float(np.percentile(xs, q)) if xs else float("nan")
 
 
+def _servo_steps(sim: Simulation, ctrl: WholeBodyController, motors: Actuator,
+                 n_sub: int) -> None:
+    """One control tick with the servo loop (controller.servo_loop): the tick's command
+    (feed-forward torques, joint references) reaches the joints ``errors.actuation.delay``
+    later; at every physics step the joint PD closes on the joints' own state; the torque noise
+    is drawn per tick, the clip and the motor lag act per step."""
+    cmd = motors.delayed(ctrl.command)
+    noise = motors.tick_noise()
+    peak = np.zeros(sim.m.nu)
+
+    def torque(d) -> np.ndarray:
+        u = ctrl.servo_torque(d, cmd)
+        np.copyto(peak, u, where=np.abs(u) > np.abs(peak))
+        return motors.step_torque(u + noise)
+
+    sim.step_each(torque, n_sub)
+    ctrl.record_demand(peak)
+
+
 def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None) -> dict:
     """Run one trial; return the trial.json dict. Writes trajectory.npz into out_dir if given."""
     wall0 = time.perf_counter()
@@ -197,7 +216,10 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             tau = ctrl.compute(obs, ref, com_now)
             ctrl_ms.append((time.perf_counter() - t0) * 1e3)
             pushes.apply(d, t)
-            sim.step(motors.apply(tau), n_sub)
+            if ctrl.servo:
+                _servo_steps(sim, ctrl, motors, n_sub)
+            else:
+                sim.step(motors.apply(tau), n_sub)
             obs = sensor.observe(d)
             com_now = ctrl.com_state(obs)
             com = com_now[0] if obs is d else d.subtree_com[robot.trunk_body].copy()  # truth

@@ -341,6 +341,38 @@ class Actuator:
             rows[i] = y
         return rows
 
+    # -- the joint servo loop (controller.servo_loop): the command is delayed, the torque is
+    # made at every physics step from it and the joints' state
+    def delayed(self, cmd: NDArray) -> NDArray:
+        """The command (any array) of ``delay_ticks`` ticks ago (the FIFO of ``apply``)."""
+        if self.k == 0:
+            return cmd
+        if not self._fifo:
+            self._fifo.extend([cmd] * (self.k + 1))
+        else:
+            self._fifo.append(cmd)
+        return self._fifo[0]
+
+    def tick_noise(self) -> NDArray | float:
+        """This tick's torque noise (nu,) [N m], held over its physics steps, as ``apply``'s."""
+        if self.p.torque_noise <= 0:
+            return 0.0
+        noise = self.p.torque_noise * self.rng.standard_normal(self.nu)
+        self._noise_sq += float(noise @ noise)
+        self._noise_n += self.nu
+        return noise
+
+    def step_torque(self, u: NDArray) -> NDArray:
+        """One physics step's torque from the motor's input u (noise included): clipped at
+        +-tau_max, then one step of the motor lag when it is on."""
+        u = np.minimum(np.maximum(u, -self.tau_max), self.tau_max)
+        if self.alpha is None:
+            return u
+        if self._y is None:
+            self._y = u.copy()
+        self._y += self.alpha * (u - self._y)
+        return self._y.copy()
+
     def summary(self) -> dict:
         return {
             "delay_ticks": self.k,

@@ -6,6 +6,8 @@ after each step, and a new warning or a non-finite state raises SimulationDiverg
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -82,6 +84,14 @@ class Simulation:
     def time(self) -> float:
         return float(self.d.time)
 
+    def step_each(self, torque: Callable[[mujoco.MjData], NDArray], n: int) -> None:
+        """n physics steps, each with the torques ``torque(d)`` (nu,) [N m] of the state at its
+        start (a servo loop at the physics rate), then forward-compute the new state."""
+        for _ in range(n):
+            self.d.ctrl[:] = torque(self.d)
+            mujoco.mj_step(self.m, self.d)
+        self._after_step()
+
     def step(self, ctrl: NDArray, n: int) -> None:
         """Apply ctrl (nu,) [N m] for n physics steps, or ctrl (n, nu): one row per step (a
         motor lag's torques), then forward-compute the new state."""
@@ -94,6 +104,9 @@ class Simulation:
         else:
             self.d.ctrl[:] = ctrl
             mujoco.mj_step(self.m, self.d, n)
+        self._after_step()
+
+    def _after_step(self) -> None:
         mujoco.mj_forward(self.m, self.d)
         now = self.d.warning.number[WATCHED]
         if (now > self._warn).any():
