@@ -16,11 +16,13 @@ kp_swing: 2000.0         # [N/m] Cartesian swing-foot stiffness (T-RO: 2000)
 kd_swing: 20.0           # [N s/m] (T-RO: 20)
 kp_joint: 100.0          # [N m/rad] low-gain joint PD (our choice)
 kd_joint: 5.0            # [N m s/rad] (our choice)
-servo_loop: false        # true: the joint PD (kp_joint, kd_joint) runs at every physics step on
+servo_loop: true         # true: the joint PD (kp_joint, kd_joint) runs at every physics step on
                          #   the tick's joint references, as HyQ's joint boards run it at 1 kHz,
                          #   and errors.actuation.delay delays the command (feed-forward torques,
                          #   references), not the PD; false: the PD is part of the torque held
-                         #   over the control period (our choice: false, the committed results)
+                         #   over the control period (our choice: true; held, its damping
+                         #   overshoots the lower leg within a 4 ms tick, and one tick of delay
+                         #   spun a swing knee past its speed limit in every trial)
 early_touchdown: 0.6     # a swing foot touching ground past this fraction of the swing has landed (our choice)
 attitude_follow: 1.0     # fraction of the stance plane's roll/pitch the trunk follows (paper: 1)
 late_reach_down: 0.06    # [m] a late swing foot keeps reaching down this far (our choice)
