@@ -1,11 +1,15 @@
 """Image terrains: orientation (asymmetric image with a known bright corner), scaling, sidecars."""
 
+import subprocess
+import sys
+
 import cv2
 import numpy as np
 import pytest
 import yaml
 from omegaconf import OmegaConf
 
+from locoplan.errors import TerrainError
 from locoplan.paths import configs_dir, terrains_dir
 from locoplan.terrain import CostMap, build_heightmap
 
@@ -267,3 +271,47 @@ def test_a_sidecar_that_is_not_utf8_is_one_line(tmp_path):
     (tmp_path / "m.yaml").write_bytes(b"resolution: 0.02\nname: \xff\xfe\n")
     with pytest.raises(TerrainError, match="expected UTF-8 YAML text"):
         read_sidecar(png)
+
+
+def _must_not_decode(*args, **kwargs):
+    raise AssertionError("the file was decoded")
+
+
+@pytest.mark.parametrize("suffix", [".png", ".npy", ".tif"])
+def test_a_file_above_max_pixels_is_refused_from_its_header_before_decoding(tmp_path,
+                                                                            monkeypatch, suffix):
+    """A 2001 x 2000 file (4 002 000 pixels) is over the shipped 4 000 000 limit; the size is
+    read from the header (PNG IHDR, .npy header, TIFF via Pillow), nothing is decoded."""
+    path = tmp_path / f"big{suffix}"
+    big = np.zeros((2000, 2001), np.uint8)
+    np.save(path, big) if suffix == ".npy" else cv2.imwrite(str(path), big)
+    monkeypatch.setattr(cv2, "imread", _must_not_decode)
+    with pytest.raises(TerrainError) as exc:
+        load(path)
+    assert exc.value.what == f"terrain.path '{path}'"
+    assert "expected at most 4000000 pixels (terrain.max_pixels), got 2001 x 2000 = 4002000" \
+        in exc.value.message
+
+
+def test_max_pixels_is_a_config_value_and_the_limit_is_inclusive(tmp_path):
+    path = tmp_path / "corner.png"
+    cv2.imwrite(str(path), asymmetric_image())
+    assert load(path, max_pixels=H * W).z.shape == (H, W)
+    with pytest.raises(TerrainError, match=f"at most {H * W - 1} pixels"):
+        load(path, max_pixels=H * W - 1)
+    with pytest.raises(TerrainError, match="terrain.max_pixels"):
+        load(path, max_pixels=0)
+
+
+def test_a_huge_image_is_one_line_exit_2_nothing_written(tmp_path):
+    path = tmp_path / "huge.png"  # 10000 x 10000 pixels in about 130 kB
+    cv2.imwrite(str(path), np.zeros((10000, 10000), np.uint8))
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", "terrain=image",
+                        f"terrain.path={path}", "--out", str(out)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600, check=False)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: terrain.path '{path}': expected at "
+                                                   "most 4000000 pixels")
+    assert not out.exists()

@@ -23,3 +23,6 @@ hole_below: null        # [m] ground below this is a gap floor; null: derived fr
                         #   none: no holes
 hole_depth: 0.12        # [m] for hole_below null (our choice: the legs reach height differences
                         #   up to about 12 cm, as the start check assumes)
+max_pixels: 4000000     # refuse a file of more pixels, from its header, before reading it (our
+                        #   choice: 2000 x 2000, 40 x 40 m at 2 cm, about 0.4 GB at ~100 bytes
+                        #   per pixel; a 10000 x 10000 PNG of 130 kB took about 10 GB)

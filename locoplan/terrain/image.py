@@ -43,6 +43,11 @@ FORWARD_TURNS = {"right": 0, "up": -1, "left": 2, "down": 1}
 """``forward`` -> quarter turns (np.rot90's k, counter-clockwise) that bring +x to the right."""
 ORIGINS = ("corner", "center")
 JPEG_MAGIC = b"\xff\xd8\xff"
+DEFAULT_MAX_PIXELS = 4_000_000
+"""``terrain.max_pixels`` when a config lacks it (configs/terrain/image.yaml says why)."""
+BYTES_PER_PIXEL = 100
+"""Rough memory a trial takes per map pixel (heights, cost layers, the simulator's height
+field): a 10000 x 10000 image took about 10 GB (issue 11)."""
 
 
 def resolve_path(raw: Any) -> Path:
@@ -96,6 +101,46 @@ def merge_keys(cfg: Mapping[str, Any], sidecar: Mapping[str, Any],
         if k not in explicit:
             out[k] = val
     return out
+
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def file_shape(path: Path) -> tuple[int, int] | None:
+    """(rows, columns) of the image or .npy at ``path`` from its header alone, without
+    decoding it (a 130 kB PNG can hold 10000 x 10000 pixels); None when the header does not say
+    (a file the readers below refuse, or a format only OpenCV decodes)."""
+    try:
+        if path.suffix.lower() == ".npy":
+            shape = np.load(path, mmap_mode="r", allow_pickle=False).shape  # the header only
+            return (int(shape[0]), int(shape[1])) if len(shape) == 2 else None
+        with path.open("rb") as fh:
+            head = fh.read(24)
+        if head[:8] == PNG_MAGIC and head[12:16] == b"IHDR":  # width, height: big-endian u32
+            return int.from_bytes(head[20:24], "big"), int.from_bytes(head[16:20], "big")
+        import warnings
+
+        from PIL import Image  # matplotlib's dependency: reads other formats' headers lazily
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # its own DecompressionBombWarning
+            with Image.open(path) as im:
+                w, h = im.size
+        return int(h), int(w)
+    except Exception:  # noqa: BLE001 -- unreadable header: read_heights says what is wrong
+        return None
+
+
+def check_pixels(path: Path, limit: int) -> None:
+    """TerrainError when the file at ``path`` holds more than ``limit`` pixels (its header
+    says so before anything is decoded or allocated)."""
+    shape = file_shape(path)
+    if shape is not None and shape[0] * shape[1] > limit:
+        raise TerrainError(f"{v.key('path')} '{path}'", f"expected at most {limit} pixels "
+                           f"({v.key('max_pixels')}), got {shape[1]} x {shape[0]} = "
+                           f"{shape[0] * shape[1]}: crop or downsample it, or raise "
+                           f"{v.key('max_pixels')} if the machine has the memory (about "
+                           f"{BYTES_PER_PIXEL} bytes per pixel)")
 
 
 def read_heights(path: Path, z_min: float, z_max: float) -> np.ndarray:
@@ -197,6 +242,8 @@ def image(cfg: Mapping[str, Any], rng: np.random.Generator,
     origin_at = v.choice(keys.get("origin", "corner"), v.key("origin"), ORIGINS)
     hole = _hole_key(keys.get("hole_below"))
     depth = v.number(keys.get("hole_depth", 0.12), v.key("hole_depth"), positive=True)
+    limit = v.count(cfg.get("max_pixels", DEFAULT_MAX_PIXELS), v.key("max_pixels"))
+    check_pixels(path, limit)  # before a pixel is decoded
     z = read_heights(path, z_min, z_max)
     z = np.rot90(z, FORWARD_TURNS[forward])  # columns along +x, row 0 = largest y
     v.check_extent(z.shape, res, f"{v.key('path')} '{path}'")
