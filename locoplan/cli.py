@@ -17,7 +17,12 @@ from typing import Annotated
 
 import typer
 
-from locoplan.errors import ConfigError, LocoplanError
+from locoplan.errors import (
+    ConfigError,
+    LocoplanError,
+    interrupt_exit_code,
+    raise_on_termination,
+)
 
 app = typer.Typer(
     add_completion=False,
@@ -30,6 +35,14 @@ app = typer.Typer(
 def fail(exc: LocoplanError) -> typer.Exit:
     typer.echo(f"error: {exc}", err=True)
     return typer.Exit(2)
+
+
+def interrupted(exc: KeyboardInterrupt, what: str) -> typer.Exit:
+    """One line saying the command was interrupted and ``what`` that means; exit 128 + the
+    signal's number (130 for Ctrl-C, 143 for SIGTERM), the shell's convention."""
+    sig = getattr(exc, "name", "SIGINT")
+    typer.echo(f"interrupted ({sig}): {what}", err=True)
+    return typer.Exit(interrupt_exit_code(exc))
 
 
 def _summary(res: dict, out: Path, settle_time: float) -> str:
@@ -97,6 +110,8 @@ def plan(
             typer.echo(f"video -> {render_trial_video(out_dir)}")
     except LocoplanError as exc:
         raise fail(exc) from None
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM/SIGHUP via raise_on_termination
+        raise interrupted(exc, "the trial was not finished and nothing was written") from None
 
 
 @app.command()
@@ -233,6 +248,7 @@ _register_experiment_commands()
 
 
 def main() -> None:
+    raise_on_termination()  # SIGTERM (timeout, kill) unwinds like Ctrl-C: nothing half-written
     try:
         app()
     except LocoplanError as exc:  # errors raised outside a command's own handler

@@ -24,3 +24,37 @@ class ConfigError(LocoplanError):
 
 class TerrainError(LocoplanError):
     """A heightmap or terrain that cannot be used (missing file, NaN heights, bad resolution...)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGTERM or SIGHUP (what ``timeout``, ``kill`` and a closed terminal send) raised as a
+    KeyboardInterrupt, so that it unwinds like Ctrl-C: ``finally`` blocks remove half-written
+    folders and the command prints one line. ``exit_code``: 128 + the signal's number (the
+    shell's convention: 143 for SIGTERM)."""
+
+    def __init__(self, signum: int) -> None:
+        import signal
+
+        self.signum = int(signum)
+        self.name = signal.Signals(self.signum).name
+        self.exit_code = 128 + self.signum
+        super().__init__(self.name)
+
+
+def raise_on_termination() -> None:
+    """Have SIGTERM and SIGHUP raise :class:`Interrupted` in the main thread (the CLI's
+    entry point calls this; a signal the parent set to be ignored, e.g. nohup's SIGHUP, stays
+    ignored)."""
+    import signal
+
+    def handler(signum, frame):
+        raise Interrupted(signum)
+
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(sig) is not signal.SIG_IGN:
+            signal.signal(sig, handler)
+
+
+def interrupt_exit_code(exc: KeyboardInterrupt) -> int:
+    """128 + the signal's number: 130 for Ctrl-C (SIGINT), 143 for SIGTERM."""
+    return getattr(exc, "exit_code", 130)

@@ -138,3 +138,32 @@ def test_dash_h_is_help_on_every_command(command):
 
     r = CliRunner().invoke(app, [*command, "-h"])
     assert r.exit_code == 0 and "Usage:" in r.output and "--help" in r.output
+
+
+TERMINATED_PLAN = """
+import os, signal, sys, time
+import locoplan.experiment.trial as trial
+
+def run_trial(cfg, out_dir, scenario=None):  # half-way through writing the trial's files
+    (out_dir / "trajectory.npz").write_bytes(b"half")
+    os.kill(os.getpid(), signal.SIGTERM)  # what `timeout` sends
+    time.sleep(60)
+
+trial.run_trial = run_trial
+sys.argv = ["locoplan", "plan", "terrain=flat", "--out", sys.argv[1]]
+from locoplan.cli import main
+main()
+"""
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_plan_terminated_says_so_exits_128_plus_signal_and_leaves_nothing(tmp_path, sig):
+    out = tmp_path / "deep" / "run"
+    script = TERMINATED_PLAN.replace("SIGTERM)", f"{sig})")
+    r = subprocess.run([sys.executable, "-c", script, str(out)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600, check=False)
+    code = {"SIGTERM": 143, "SIGINT": 130}[sig]
+    assert r.returncode == code, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert lines == [f"interrupted ({sig}): the trial was not finished and nothing was written"]
+    assert list(tmp_path.iterdir()) == []  # no out, no hidden .run.tmp, no parents made for it

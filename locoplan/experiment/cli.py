@@ -15,7 +15,7 @@ from typing import Annotated
 
 import typer
 
-from locoplan.errors import LocoplanError
+from locoplan.errors import LocoplanError, interrupt_exit_code
 from locoplan.experiment.executors import DEFAULT_TRIAL_FN, KEEP
 from locoplan.experiment.sweep import DEFAULT_TIMEOUT_S, NAME_PATTERN, SweepSummary
 
@@ -125,10 +125,11 @@ def sweep(
         )
     except LocoplanError as exc:
         raise _fail(exc) from None
-    except KeyboardInterrupt:
-        typer.echo("interrupted: finished trials are kept; run the same command with --resume "
-                   "to run the rest", err=True)
-        raise typer.Exit(130) from None
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM/SIGHUP (locoplan.cli.main)
+        sig = getattr(exc, "name", "SIGINT")
+        typer.echo(f"interrupted ({sig}): finished trials are kept; run the same command with "
+                   "--resume to run the rest", err=True)
+        raise typer.Exit(interrupt_exit_code(exc)) from None
     _print_summary(summary)
     if not summary.ok:
         raise typer.Exit(1)
