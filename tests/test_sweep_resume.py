@@ -89,19 +89,17 @@ def test_failed_trials_are_kept_on_resume_unless_retry_failed(configs, tmp_path,
 
 def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs, tmp_path,
                                                                          monkeypatch):
-    out, log1, gate = tmp_path / "k", tmp_path / "log1", tmp_path / "gate"
-    env = {**os.environ, st.ENV_LOG: str(log1), st.ENV_GATE: str(gate), st.ENV_GATE_SEED: "2"}
+    out, log1, gate, tmp = tmp_path / "k", tmp_path / "log1", tmp_path / "gate", tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, st.ENV_LOG: str(log1), st.ENV_GATE: str(gate), st.ENV_GATE_SEED: "2",
+           "TMPDIR": str(tmp)}
     grid = GRID[:2]  # 2 points x 4 seeds
     script = KILLED_SWEEP.format(paths=sys.path, root=str(configs), grid=grid, seeds=4,
                                  out=str(out), fn=st.fn("gated"))
     proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:  # seed-major order: seeds 0, 1 (4 trials) finish, then two gated trials are in flight
-        for _ in range(3000):
-            gated_running = [t for t in started(log1) if t[2] >= 2]
-            if len(finished(out)) == 4 and len(gated_running) == 2 or proc.poll() is not None:
-                break
-            time.sleep(0.01)
+        gated_running = wait_for_gated(proc, out, log1)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
@@ -109,6 +107,11 @@ def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs
     done_before = finished(out)
     assert len(done_before) == 4 and all(json.loads(t)["status"] == "ok"
                                          for t in done_before.values())
+    # trials.csv was current when the kill came (it had lagged up to 2 s of trials behind), and the
+    # killed attempts' temporaries are in their trial folders, not in the system's temp folder
+    assert len(table(out)) == 4
+    assert [p.name for p in tmp.iterdir() if not p.name.startswith("pymp-")] == []
+    assert len(list(out.glob("*/.attempt-*"))) == 2
 
     gate.write_text("open")
     log2 = tmp_path / "log2"
@@ -122,11 +125,69 @@ def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs
                                    for k in (2, 3))  # exactly the unfinished ones, once each
     after = finished(out)
     assert {k: after[k] for k in done_before} == done_before
+    assert list(out.glob("*/.*")) == []  # the resume removed the killed attempts' folders
 
     ref = tmp_path / "ref"  # the same sweep, never interrupted
     monkeypatch.delenv(st.ENV_LOG)
     run_sweep(grid, "ref", 4, out_dir=ref, jobs=2, trial_fn=st.fn("fake"))
     assert table(out) == table(ref)
+
+
+def wait_for_gated(proc, out: Path, log: Path) -> list:
+    """Poll until the 4 ungated trials are recorded (trial.json and trials.csv) and the 2 gated
+    ones are running, or the sweep has ended; the gated trials seen running."""
+    gated_running: list = []
+    for _ in range(3000):
+        gated_running = [t for t in started(log) if t[2] >= 2]
+        csv_rows = len(table(out)) if (out / "trials.csv").exists() else 0
+        if (len(finished(out)) == 4 and csv_rows == 4 and len(gated_running) == 2
+                or proc.poll() is not None):
+            break
+        time.sleep(0.01)
+    return gated_running
+
+
+TERMINATED_SWEEP = """
+import sys
+from pathlib import Path
+sys.path[:0] = {paths!r}
+import locoplan.config
+locoplan.config.config_dirs = lambda: [Path({root!r})]
+sys.argv = ["locoplan", "sweep", *{grid!r}, "--seeds", "4", "--jobs", "2", "--out", {out!r},
+            "--trial-fn", {fn!r}]
+from locoplan.cli import main
+main()
+"""
+
+
+def test_sweep_terminated_says_so_exits_143_and_leaves_a_current_table(configs, tmp_path):
+    """SIGTERM to the sweep's process alone (kill PID, timeout): handled like Ctrl-C."""
+    out, log, gate, tmp = tmp_path / "t", tmp_path / "log", tmp_path / "gate", tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, st.ENV_LOG: str(log), st.ENV_GATE: str(gate), st.ENV_GATE_SEED: "2",
+           "TMPDIR": str(tmp)}
+    script = TERMINATED_SWEEP.format(paths=sys.path, root=str(configs), grid=GRID[:2],
+                                     out=str(out), fn=st.fn("gated"))
+    proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        assert len(wait_for_gated(proc, out, log)) == 2
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 128 + signal.SIGTERM
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("interrupted (SIGTERM): finished trials are kept") and "--resume" in last
+    assert "Traceback" not in err
+    assert len(finished(out)) == 4 and len(table(out)) == 4
+    assert list(out.glob("*/.*")) == []  # the gated attempts' folders removed by their finally
+    assert [p.name for p in tmp.iterdir()] == []
+    gate.write_text("open")
+    s = run_sweep(GRID[:2], "t", 4, out_dir=out, resume=True, jobs=2, trial_fn=st.fn("gated"))
+    assert (s.resumed, s.ran, s.ok) == (4, 4, True)
 
 
 def test_a_worker_terminated_with_the_sweep_is_left_for_resume(configs, tmp_path):

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from locoplan.experiment.store import SweepError, atomic_write_text, jsonable
+from locoplan.experiment.store import ATTEMPT_PREFIX, SweepError, atomic_write_text, jsonable
 
 DEFAULT_TRIAL_FN = "locoplan.experiment.trial:run_trial"
 RETRIED = ("error", "crashed")
@@ -284,11 +284,16 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
     """Run one attempt of ``task`` in a fresh Python process; never raises for the trial's faults.
 
     The trial's artefact folder is ``task.out_dir`` when it exists where this runs, else a
-    temporary one (a remote Ray node without the shared sweep directory).
+    temporary one (a remote Ray node without the shared sweep directory). The attempt's own
+    files (config, result, log) are in a temporary folder inside the trial's folder
+    (:data:`ATTEMPT_PREFIX`), so that what a SIGKILLed sweep leaves behind is in the sweep's
+    folder, where the resume removes it (store.clear_leftovers), not in the system's /tmp.
     """
-    with tempfile.TemporaryDirectory(prefix="locoplan-trial-") as tmp_s:
+    shared = Path(task.out_dir).is_dir()
+    with tempfile.TemporaryDirectory(prefix=ATTEMPT_PREFIX,
+                                     dir=task.out_dir if shared else None) as tmp_s:
         tmp = Path(tmp_s)
-        out_dir = Path(task.out_dir) if Path(task.out_dir).is_dir() else tmp / "out"
+        out_dir = Path(task.out_dir) if shared else tmp / "out"
         out_dir.mkdir(exist_ok=True)
         (tmp / "config.yaml").write_text(task.config_yaml, encoding="utf-8")
         spec = {"trial_fn": task.trial_fn, "config": str(tmp / "config.yaml"),

@@ -36,6 +36,8 @@ CONFIG_YAML = "config.yaml"
 SWEEP_YAML = "sweep.yaml"
 TRIALS_CSV = "trials.csv"
 LOG_TXT = "log.txt"
+ATTEMPT_PREFIX = ".attempt-"
+"""A trial attempt's temporary folder in the trial's folder (executors.run_isolated)."""
 # Columns that lead trials.csv, in this order, after the swept keys.
 LEAD_COLUMNS = ("trial_id", "status", "success", "reason")
 
@@ -158,8 +160,23 @@ def read_record(trial_dir: Path) -> dict[str, Any] | None:
 
 
 def write_config(trial_dir: Path, cfg_yaml: str) -> None:
+    """Write the trial's config.yaml before it runs, after removing what a killed earlier run
+    left in its folder (:func:`clear_leftovers`)."""
     trial_dir.mkdir(parents=True, exist_ok=True)
+    clear_leftovers(trial_dir)
     atomic_write_text(trial_dir / CONFIG_YAML, cfg_yaml)
+
+
+def clear_leftovers(trial_dir: Path) -> None:
+    """Remove a trial folder's temporaries of a run killed by SIGKILL (which no ``finally``
+    survives): attempt folders (:data:`ATTEMPT_PREFIX`) and atomic writes' ``.<name>.*.tmp``."""
+    import shutil
+
+    for p in trial_dir.glob(".*"):
+        if p.is_dir() and p.name.startswith(ATTEMPT_PREFIX):
+            shutil.rmtree(p, ignore_errors=True)
+        elif p.is_file() and p.name.endswith(".tmp"):
+            p.unlink(missing_ok=True)
 
 
 def write_record(trial_dir: Path, record: Mapping[str, Any], log: str = "") -> None:

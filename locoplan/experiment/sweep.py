@@ -12,7 +12,6 @@ import datetime as _dt
 import os
 import re
 import sys
-import time
 from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,7 +39,6 @@ from locoplan.outdir import check_out_dir
 
 BACKENDS = ("local", "ray")
 DEFAULT_TIMEOUT_S = 900.0
-CSV_EVERY_S = 2.0
 NAME_PATTERN = r"[A-Za-z0-9_.][A-Za-z0-9_.-]*"
 """A sweep name: letters, digits, '_', '-', '.' (not starting with '-')."""
 
@@ -249,7 +247,6 @@ def run_sweep(
     bar = Progress(total=len(planned), resumed=len(kept), stream=progress, label=name,
                    resumed_successes=sum(bool(r.get("success")) for r in kept))
     bar.draw()
-    last_csv = time.monotonic()
     outcomes: Generator[Outcome, None, None] = (
         iter_local(tasks, jobs or os.cpu_count() or 1) if backend == "local"
         else iter_ray(tasks, jobs, address)
@@ -265,9 +262,9 @@ def run_sweep(
             store.write_record(existing.get(t.trial_id, out / t.dirname), rec, oc.log)
             records[t.trial_id] = rec
             bar.update(rec)
-            if time.monotonic() - last_csv > CSV_EVERY_S:
-                store.write_trials_csv(out, records.values(), grid.swept_keys)
-                last_csv = time.monotonic()
+            # after every trial, so that a sweep killed by SIGKILL (no finally) leaves a table
+            # of every recorded trial; a rewrite of 1000 rows takes about 65 ms
+            store.write_trials_csv(out, records.values(), grid.swept_keys)
     finally:
         outcomes.close()  # now, not at garbage collection: kills the workers still running
         bar.close()
