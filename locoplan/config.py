@@ -91,6 +91,32 @@ def _guess_offender(overrides: Sequence[str], msg: str) -> str:
     return "overrides " + " ".join(overrides) if overrides else "config"
 
 
+def check_override_syntax(overrides: Sequence[str]) -> None:
+    """ConfigError naming the first override Hydra's grammar cannot read; when its value holds a
+    character Hydra reads only inside quotes (non-ASCII letters, spaces, ...), the message says
+    to quote it (Hydra's own lexer error gives no hint)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    parser = OverridesParser.create()
+    for o in overrides:
+        try:
+            parser.parse_override(o)
+        except HydraException as exc:
+            msg = " ".join(str(exc).split()).split(" See https://")[0]
+            raise ConfigError(f"override '{o}'", msg + _quote_hint(o)) from None
+
+
+def _quote_hint(override: str) -> str:
+    key, sep, value = override.partition("=")
+    odd = sorted({c for c in value if not c.isascii() or c.isspace()})
+    if not sep or not odd or value[:1] in "'\"":
+        return ""
+    shown = ", ".join(repr(c) for c in odd[:3])
+    return (f"; Hydra reads {shown} only in a quoted value: write '{key}=\"{value}\"' (the single "
+            "quotes keep the double quotes from the shell)")
+
+
 def _check_keys_exist(base: DictConfig, choices: Mapping[str, Any],
                       value_ov: Sequence[str]) -> None:
     """Every ``key=value`` override must name a key of the composed config (``+key`` adds one):
@@ -155,6 +181,7 @@ def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True) 
     for o in overrides:
         if "=" not in o:
             raise ConfigError(f"override '{o}'", "expected key=value (e.g. terrain=flat seed=3)")
+    check_override_syntax(overrides)
     dirs = config_dirs()
     groups = _group_names(dirs)
     group_ov = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") in groups]

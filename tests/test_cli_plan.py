@@ -54,6 +54,9 @@ def test_trial_writes_its_files(tmp_path):
     (["seed=1.5"], "override 'seed=1.5': expected a seed: an integer >= 0"),  # was truncated
     (["seed=-1"], "override 'seed=-1': expected a seed: an integer >= 0"),  # was a traceback
     (["terrain.seed=-1"], "terrain.seed"),
+    (["terrain=image", "terrain.path=/tmp/héight.png"],  # was Hydra's lexer error, no hint
+     ("""override 'terrain.path=/tmp/héight.png': token recognition error at: 'é'; Hydra """
+      """reads 'é' only in a quoted value: write 'terrain.path="/tmp/héight.png"'""")),
     (["terrain=flat", "terrain.gap_width=0.3"],
      "override 'terrain.gap_width=0.3': terrain 'flat' has no key 'gap_width'"),
 ])

@@ -106,3 +106,21 @@ def test_the_sweep_is_named_after_its_out_folder(cli, tmp_path):
     assert yaml.safe_load((out / "sweep.yaml").read_text())["name"] == "my-gaps"
     r = cli("sweep", "terrain=gap", "--trial-fn", st.fn("terrain_echo"))
     assert r.exit_code == 2 and "--name" in r.stderr  # neither --name nor --out nor --preset
+
+
+def test_an_unquoted_non_ascii_path_says_to_quote_it_and_quoted_it_sweeps(cli, tmp_path):
+    a = _image(tmp_path / "héight.png", 0.1)
+    b = _image(tmp_path / "b.png", 0.2)
+    out = tmp_path / "img"
+    r = cli("sweep", "terrain=image", f"terrain.path={a},{b}", "--name", "img", "--out", out,
+            "--trial-fn", st.fn("terrain_echo"))
+    assert r.exit_code == 2
+    (line,) = r.stderr.strip().splitlines()  # was Hydra's LexerNoViableAltException, no hint
+    assert line.startswith(f"error: override 'terrain.path={a},{b}': ")
+    assert f"""only in a quoted value: write 'terrain.path="{a},{b}"'""" in line
+    assert not out.exists()
+    r = cli("sweep", "terrain=image", f'terrain.path="{a}",{b}', "--name", "img", "--out", out,
+            "--trial-fn", st.fn("terrain_echo"))
+    assert r.exit_code == 0, r.output
+    paths = {json.loads(p.read_text())["terrain_path"] for p in out.glob("*/trial.json")}
+    assert paths == {str(a), str(b)}

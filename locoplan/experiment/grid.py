@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from locoplan.config import check_override_syntax
 from locoplan.errors import ConfigError
 
 SEED_KEY = "seed"
@@ -75,6 +76,7 @@ def expand_grid(overrides: Sequence[str]) -> Grid:
     from hydra.errors import HydraException
 
     overrides = [str(o) for o in overrides]
+    check_override_syntax(overrides)  # names the override, with a hint to quote odd values
     try:
         parsed = OverridesParser.create().parse_overrides(overrides)
     except HydraException as exc:
