@@ -182,5 +182,7 @@ def bench_planners(out_dir: str | Path | None = None, terrain: str = "paper_ston
     if out_dir is not None:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        (out / "bench.json").write_text(json.dumps(result, indent=1))
+        from locoplan.outdir import atomic_write_text
+
+        atomic_write_text(out / "bench.json", json.dumps(result, indent=1))
     return result

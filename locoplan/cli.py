@@ -20,6 +20,7 @@ import typer
 from locoplan.errors import (
     ConfigError,
     LocoplanError,
+    WriteError,
     interrupt_exit_code,
     raise_on_termination,
 )
@@ -157,7 +158,13 @@ def _out_dir(out: Path | None) -> Path:
 def _in_fresh_dir(out_dir: Path, work, cfg, to_yaml) -> dict:
     """Run work(tmp) in a temporary sibling folder, then move it to out_dir: nothing
     half-written is left behind if the work fails (nor the parent folders made for it)."""
-    from locoplan.outdir import check_out_dir, make_dirs, remove_created
+    from locoplan.outdir import (
+        atomic_write_text,
+        check_out_dir,
+        make_dirs,
+        remove_created,
+        write_error,
+    )
 
     out_dir = Path(out_dir)
     what = f"--out '{out_dir}'"
@@ -175,14 +182,19 @@ def _in_fresh_dir(out_dir: Path, work, cfg, to_yaml) -> dict:
             tmp.mkdir()
         except OSError as exc:
             raise LocoplanError(what, f"cannot create a folder beside it: {exc}") from None
-        (tmp / "config.yaml").write_text(to_yaml(cfg))
+        atomic_write_text(tmp / "config.yaml", to_yaml(cfg))
         res = work(tmp)
         if out_dir.exists():
             out_dir.rmdir()
         tmp.rename(out_dir)
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
         remove_created(created)
+        if isinstance(exc, WriteError):  # name the file the user asked for, not the temporary
+            raise WriteError(exc.what.replace(str(tmp), str(out_dir)),
+                             exc.message + "; nothing was written") from None
+        if isinstance(exc, OSError):  # the rename, a folder: the same one line as a write
+            raise write_error(exc.filename or out_dir, exc) from None
         raise
     return res
 
@@ -230,7 +242,7 @@ def bench(
         res["closed_loop"] = {"default": loop, "flat": flat}
         if out is not None:
             make_dirs(out, f"--out '{out}'")
-            from locoplan.experiment.store import atomic_write_text
+            from locoplan.outdir import atomic_write_text
 
             atomic_write_text(out / "bench.json", json.dumps(res, indent=2, default=float))
     except LocoplanError as exc:
@@ -253,6 +265,14 @@ def main() -> None:
         app()
     except LocoplanError as exc:  # errors raised outside a command's own handler
         typer.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    except OSError as exc:
+        from locoplan.outdir import FULL, write_error
+
+        if exc.errno not in FULL:
+            raise
+        # a full disk met outside the atomic writer (a folder, a lock file): one line too
+        typer.echo(f"error: {write_error(exc.filename or 'a result file', exc)}", err=True)
         sys.exit(2)
 
 

@@ -26,6 +26,11 @@ class TerrainError(LocoplanError):
     """A heightmap or terrain that cannot be used (missing file, NaN heights, bad resolution...)."""
 
 
+class WriteError(LocoplanError):
+    """A result file that could not be written (a full disk, a read-only folder): ``what`` is
+    the file's path; nothing half-written is left (locoplan.outdir writes atomically)."""
+
+
 class Interrupted(KeyboardInterrupt):
     """SIGTERM or SIGHUP (what ``timeout``, ``kill`` and a closed terminal send) raised as a
     KeyboardInterrupt, so that it unwinds like Ctrl-C: ``finally`` blocks remove half-written

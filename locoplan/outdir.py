@@ -1,16 +1,83 @@
-"""Output folders: check them before any work, create them, undo what a failed run created.
+"""Output folders and files: check folders before any work, create them, undo what a failed
+run created; write every result file atomically.
 
 Every command that writes (plan, sweep, report, bench) checks its output folder first, so that an
 unusable one (an existing file, a path under a file, a read-only place) is one line and exit
-code 2 before anything runs or is written.
+code 2 before anything runs or is written. Every file a command writes goes through
+:func:`atomic_write_bytes` (text, NumPy archives and figures too): a reader, a resumed sweep
+after SIGKILL or a user after a full disk sees the old file or the whole new one, never a 0-byte
+or truncated one; a failed write is a :class:`~locoplan.errors.WriteError` naming the file.
 """
 
 from __future__ import annotations
 
+import errno
+import io
 import os
+import tempfile
 from pathlib import Path
+from typing import Any
 
-from locoplan.errors import LocoplanError
+from locoplan.errors import LocoplanError, WriteError
+
+FULL = (errno.ENOSPC, errno.EDQUOT)
+"""errno values of a full filesystem or an exhausted quota."""
+
+
+def write_error(path: Path | str, exc: OSError) -> WriteError:
+    """The one-line error for an OSError while writing ``path``."""
+    why = exc.strerror or str(exc)
+    hint = ("; free some space (or write elsewhere with --out), then run again"
+            if exc.errno in FULL else "")
+    return WriteError(str(path), f"cannot write the file: {why}{hint}")
+
+
+def atomic_write_bytes(path: Path | str, data: bytes) -> None:
+    """Write ``data`` to a temporary file in the same folder, fsync it, then rename it over
+    ``path``: the old file or the whole new one, never part of it. An OSError (a full disk, a
+    read-only folder) removes the temporary file and raises :class:`WriteError` naming
+    ``path``."""
+    path = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise write_error(path, exc) from None
+    try:
+        os.fchmod(fd, 0o644)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise write_error(path, exc) from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: Path | str, text: str) -> None:
+    """:func:`atomic_write_bytes` of ``text`` in UTF-8."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def write_npz(path: Path | str, **arrays: Any) -> None:
+    """``np.savez_compressed(path, **arrays)``, atomically (the same archive, built in memory)."""
+    import numpy as np
+
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def write_figure(fig: Any, path: Path | str, **savefig: Any) -> None:
+    """``fig.savefig(path, **savefig)``, atomically (rendered in memory; the format from the
+    file's suffix unless given)."""
+    buf = io.BytesIO()
+    savefig.setdefault("format", Path(path).suffix.lstrip(".") or "png")
+    fig.savefig(buf, **savefig)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def check_out_dir(path: Path, what: str) -> None:

@@ -295,7 +295,7 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
         tmp = Path(tmp_s)
         out_dir = Path(task.out_dir) if shared else tmp / "out"
         out_dir.mkdir(exist_ok=True)
-        (tmp / "config.yaml").write_text(task.config_yaml, encoding="utf-8")
+        atomic_write_text(tmp / "config.yaml", task.config_yaml)
         spec = {"trial_fn": task.trial_fn, "config": str(tmp / "config.yaml"),
                 "out_dir": str(out_dir), "result": str(tmp / "result.json"),
                 "sys_path": list(task.sys_path), "keep": task.keep}
@@ -356,6 +356,7 @@ def iter_local(tasks: Sequence[TrialTask], jobs: int) -> Generator[Outcome, None
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
         live.kill_all()
+        pool.shutdown(wait=True)  # the killed attempts' threads remove their temporary folders
 
 
 def check_ray() -> None:

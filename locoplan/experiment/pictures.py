@@ -410,13 +410,9 @@ def side_figure(data: TrialData, heightmap: HeightMap, fall_angle: float | None 
 
 def _save(fig: Figure, path: Path) -> None:
     """Write the figure's PNG atomically (a temporary file renamed over ``path``)."""
-    import io
+    from locoplan.outdir import write_figure
 
-    from locoplan.experiment.store import atomic_write_bytes
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    atomic_write_bytes(Path(path), buf.getvalue())
+    write_figure(fig, path, format="png", dpi=DPI)
 
 
 SEEN_MAP = "map_seen.npz"

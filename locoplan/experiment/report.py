@@ -18,7 +18,7 @@ import pandas as pd
 
 from locoplan.experiment import store
 from locoplan.experiment.store import SweepError
-from locoplan.outdir import check_out_dir, make_dirs
+from locoplan.outdir import check_out_dir, make_dirs, write_figure
 
 Z95 = 1.959963984540054  # two-sided 95 % standard normal quantile
 # Every unsuccessful outcome gets its column, seen or not: the trial's own reasons (all of
@@ -209,7 +209,7 @@ def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
         fig.tight_layout()
         name = re.sub(r"[^A-Za-z0-9_.]+", "_", key) if key else "planners"
         path = out / f"plot_{name}.png"
-        fig.savefig(path, dpi=110)
+        write_figure(fig, path, dpi=110)
         plt.close(fig)
         paths.append(path)
     return paths

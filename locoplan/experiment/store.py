@@ -18,9 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import re
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -29,6 +27,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from locoplan.errors import LocoplanError
+from locoplan.outdir import atomic_write_text  # the one atomic writer (also store's callers')
 
 HASH_LEN = 12
 TRIAL_JSON = "trial.json"
@@ -93,30 +92,6 @@ def trial_tag(values: Mapping[str, Any], seed: int) -> str:
                     else str(v)) for v in values.values()]
     tag = "+".join(p for p in parts if p)[:48]
     return f"{tag}-s{int(seed)}" if tag else f"s{int(seed)}"
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file in the same folder, fsync it, then rename over ``path``.
-
-    A reader (or a resumed sweep after SIGKILL) sees either the old file or the whole new one.
-    """
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """:func:`atomic_write_text` for bytes (a PNG, ...)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(fd, 0o644)
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def jsonable(value: Any) -> Any:

@@ -192,6 +192,11 @@ def _meta(name: str, grid: Grid, seeds: int, base_cfg: DictConfig, n_trials: int
     }
 
 
+def _stop(outcomes: Generator[Outcome, None, None], bar: Progress) -> None:
+    outcomes.close()  # now, not at garbage collection: kills the workers still running
+    bar.close()
+
+
 def run_sweep(
     overrides: Sequence[str], name: str, seeds: int, *, out_dir: Path | None = None,
     jobs: int | None = None, backend: str = "local", address: str | None = None,
@@ -225,57 +230,63 @@ def run_sweep(
         raise SweepError(str(out), "already holds a sweep; pass --resume to continue it "
                          "(or choose another --name/--out)")
 
-    lock = store.lock_sweep(out)  # held until this function returns  # noqa: F841
-    settings = {"trial_fn": trial_fn, "backend": backend, "jobs": jobs,
-                "timeout_s": timeout_s, "retries": retries, "keep": keep}
-    store.write_sweep_yaml(out, _meta(name, grid, seeds, base_cfg, len(planned), settings,
-                                      previous))
-    records = {r["trial_id"]: r for r in store.load_records(out) if "trial_id" in r}
-    sys_path = tuple(os.getcwd() if p == "" else p for p in sys.path)
-    tasks, by_id = [], {}
-    for t in planned:
-        by_id[t.trial_id] = t
-        old = records.get(t.trial_id)
-        if old is not None and (not retry_failed or old.get("status") == "ok"):
-            continue
-        tdir = existing.get(t.trial_id, out / t.dirname)
-        store.write_config(tdir, t.config_yaml)
-        tasks.append(TrialTask(t.trial_id, t.config_yaml, str(tdir.resolve()), trial_fn,
-                               timeout_s, retries, sys_path, keep))
-    to_run = {k.trial_id for k in tasks}
-    kept = [records[t.trial_id] for t in planned if t.trial_id not in to_run]
-    bar = Progress(total=len(planned), resumed=len(kept), stream=progress, label=name,
-                   resumed_successes=sum(bool(r.get("success")) for r in kept))
-    bar.draw()
-    outcomes: Generator[Outcome, None, None] = (
-        iter_local(tasks, jobs or os.cpu_count() or 1) if backend == "local"
-        else iter_ray(tasks, jobs, address)
-    )
-    try:
-        for oc in outcomes:
-            t = by_id[oc.trial_id]
-            if oc.record.get("status") == "interrupted":
-                continue  # not finished: stays pending for --resume
-            rec = {"trial_id": t.trial_id, "point": t.point, **oc.record}
-            rec.setdefault("seed", t.point["seed"])
-            rec.setdefault("planner", t.planner)
-            store.write_record(existing.get(t.trial_id, out / t.dirname), rec, oc.log)
-            records[t.trial_id] = rec
-            bar.update(rec)
-            # after every trial, so that a sweep killed by SIGKILL (no finally) leaves a table
-            # of every recorded trial; a rewrite of 1000 rows takes about 65 ms
-            store.write_trials_csv(out, records.values(), grid.swept_keys)
-    finally:
-        outcomes.close()  # now, not at garbage collection: kills the workers still running
-        bar.close()
+    # held until the sweep ends, and released when it raises (the kernel drops it if killed)
+    with store.lock_sweep(out):
+        settings = {"trial_fn": trial_fn, "backend": backend, "jobs": jobs,
+                    "timeout_s": timeout_s, "retries": retries, "keep": keep}
+        store.write_sweep_yaml(out, _meta(name, grid, seeds, base_cfg, len(planned), settings,
+                                          previous))
+        records = {r["trial_id"]: r for r in store.load_records(out) if "trial_id" in r}
+        sys_path = tuple(os.getcwd() if p == "" else p for p in sys.path)
+        tasks, by_id = [], {}
+        for t in planned:
+            by_id[t.trial_id] = t
+            old = records.get(t.trial_id)
+            if old is not None and (not retry_failed or old.get("status") == "ok"):
+                continue
+            tdir = existing.get(t.trial_id, out / t.dirname)
+            store.write_config(tdir, t.config_yaml)
+            tasks.append(TrialTask(t.trial_id, t.config_yaml, str(tdir.resolve()), trial_fn,
+                                   timeout_s, retries, sys_path, keep))
+        to_run = {k.trial_id for k in tasks}
+        kept = [records[t.trial_id] for t in planned if t.trial_id not in to_run]
+        bar = Progress(total=len(planned), resumed=len(kept), stream=progress, label=name,
+                       resumed_successes=sum(bool(r.get("success")) for r in kept))
+        bar.draw()
+        outcomes: Generator[Outcome, None, None] = (
+            iter_local(tasks, jobs or os.cpu_count() or 1) if backend == "local"
+            else iter_ray(tasks, jobs, address)
+        )
+        try:
+            for oc in outcomes:
+                t = by_id[oc.trial_id]
+                if oc.record.get("status") == "interrupted":
+                    continue  # not finished: stays pending for --resume
+                rec = {"trial_id": t.trial_id, "point": t.point, **oc.record}
+                rec.setdefault("seed", t.point["seed"])
+                rec.setdefault("planner", t.planner)
+                store.write_record(existing.get(t.trial_id, out / t.dirname), rec, oc.log)
+                records[t.trial_id] = rec
+                bar.update(rec)
+                # after every trial, so that a sweep killed by SIGKILL (no finally) leaves a table
+                # of every recorded trial; a rewrite of 1000 rows takes about 65 ms
+                store.write_trials_csv(out, records.values(), grid.swept_keys)
+        except BaseException:
+            _stop(outcomes, bar)
+            try:  # the table of what finished, if the disk takes it; the first error is said
+                store.write_trials_csv(out, store.load_records(out), grid.swept_keys)
+            except LocoplanError:
+                pass
+            raise
+        _stop(outcomes, bar)
         store.write_trials_csv(out, store.load_records(out), grid.swept_keys)
 
-    mine = [records[t.trial_id] for t in planned if t.trial_id in records]
-    failures = tuple(
-        TrialFailure(r["trial_id"], dict(r.get("point") or {}), str(r.get("status")),
-                     str(r.get("error", "")))
-        for r in mine if r.get("status") != "ok"
-    )
-    return SweepSummary(out, len(planned), len(kept), len(tasks),
-                        sum(bool(r.get("success")) for r in mine), failures,
-                        pending=len(planned) - len(mine))
+        mine = [records[t.trial_id] for t in planned if t.trial_id in records]
+        failures = tuple(
+            TrialFailure(r["trial_id"], dict(r.get("point") or {}), str(r.get("status")),
+                         str(r.get("error", "")))
+            for r in mine if r.get("status") != "ok"
+        )
+        return SweepSummary(out, len(planned), len(kept), len(tasks),
+                            sum(bool(r.get("success")) for r in mine), failures,
+                            pending=len(planned) - len(mine))

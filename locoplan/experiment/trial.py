@@ -27,6 +27,7 @@ from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.artifacts import keep_trial_files
 from locoplan.experiment.checks import check_run_config
 from locoplan.experiment.outcome import OutcomeMonitor
+from locoplan.outdir import write_npz
 from locoplan.perturb.map import PerceivedMap, map_errors, write_map_picture
 from locoplan.perturb.world import (
     Actuator,
@@ -262,7 +263,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     com_path = np.array(log["com"])
     if out_dir is not None:
         out_dir = Path(out_dir)
-        np.savez_compressed(
+        write_npz(  # atomically: a full disk leaves no truncated archive
             out_dir / "trajectory.npz",
             time=np.array(log["time"]),
             base_pos=np.array(log["qpos"])[:, 0:3] if log["qpos"] else np.zeros((0, 3)),
@@ -281,8 +282,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         )
         if seen.differs():  # the last map the planner saw, for trial.png (and locoplan show)
             sm = seen.heightmap
-            np.savez_compressed(out_dir / "map_seen.npz", z=sm.z, resolution=sm.resolution,
-                                origin=np.array(sm.origin, float))
+            write_npz(out_dir / "map_seen.npz", z=sm.z, resolution=sm.resolution,
+                      origin=np.array(sm.origin, float))
             write_map_picture(out_dir / "map_seen.png", hm, seen.heightmap, com_path)
     result["_plans"] = plans
     result["_control_ms"] = ctrl_ms

@@ -348,5 +348,7 @@ def write_map_picture(path: str | Path, true_map: HeightMap, seen: HeightMap,
         ax.set_ylabel("y [m]")
         ax.set_aspect("equal")
     axes[-1].set_xlabel("x [m]")
-    fig.savefig(path, dpi=dpi)
+    from locoplan.outdir import write_figure
+
+    write_figure(fig, path, dpi=dpi)
     return path

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from locoplan.outdir import atomic_write_text, write_figure
 from locoplan.planning.plan import PhasePlan
 
 SAMPLES_PER_PHASE = 10
@@ -58,9 +59,7 @@ def write_plan_json(path: str | Path, plans: list[PhasePlan],
     rec = plan_record(plans, extra)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(rec, indent=1))
-    tmp.replace(path)
+    atomic_write_text(path, json.dumps(rec, indent=1))  # the one atomic writer (with fsync)
     return rec
 
 
@@ -98,5 +97,5 @@ def plot_plan(path: str | Path, record: dict[str, Any], costmap, margin: float =
     ax.set_ylabel("y [m]")
     ax.legend(loc="upper right", fontsize=7, ncol=3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    write_figure(fig, path, dpi=120)
     plt.close(fig)

@@ -46,5 +46,7 @@ def write_terrain_picture(costmap: CostMap, path: str | Path, *, dpi: int = 110)
     axes[0].set_ylabel("y [m]")
     axes[0].legend(loc="upper right", fontsize=8)
     fig.suptitle(hm.name)
-    fig.savefig(path, dpi=dpi)
+    from locoplan.outdir import write_figure
+
+    write_figure(fig, path, dpi=dpi)
     return path
