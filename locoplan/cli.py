@@ -137,6 +137,8 @@ def show(
             typer.echo(str(path))
     except LocoplanError as exc:
         raise fail(exc) from None
+    except KeyboardInterrupt as exc:
+        raise interrupted(exc, "the pictures written so far are whole") from None
 
 
 def _warn_holes(res: dict) -> None:
@@ -247,6 +249,8 @@ def bench(
             atomic_write_text(out / "bench.json", json.dumps(res, indent=2, default=float))
     except LocoplanError as exc:
         raise fail(exc) from None
+    except KeyboardInterrupt as exc:
+        raise interrupted(exc, "no bench.json was written") from None
 
 
 def _register_experiment_commands() -> None:

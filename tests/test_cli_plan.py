@@ -170,3 +170,26 @@ def test_a_plan_terminated_says_so_exits_128_plus_signal_and_leaves_nothing(tmp_
     lines = r.stderr.strip().splitlines()
     assert lines == [f"interrupted ({sig}): the trial was not finished and nothing was written"]
     assert list(tmp_path.iterdir()) == []  # no out, no hidden .run.tmp, no parents made for it
+
+
+TERMINATED_REPORT = """
+import os, signal, sys
+import locoplan.experiment.report as report
+
+def write_report(sweep_dir, out=None):
+    os.kill(os.getpid(), signal.SIGTERM)
+
+report.write_report = write_report
+sys.argv = ["locoplan", "report", sys.argv[1]]
+from locoplan.cli import main
+main()
+"""
+
+
+def test_a_report_terminated_says_so_and_exits_143(tmp_path):
+    """Not click's "Aborted!" and exit 1: the same line and code as plan and sweep."""
+    r = subprocess.run([sys.executable, "-c", TERMINATED_REPORT, str(tmp_path)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600, check=False)
+    assert r.returncode == 143, r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "interrupted (SIGTERM): the report is not finished; run the same command again"]

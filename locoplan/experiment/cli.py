@@ -148,4 +148,8 @@ def report(
         path = write_report(sweep_dir, out)
     except LocoplanError as exc:
         raise _fail(exc) from None
+    except KeyboardInterrupt as exc:  # each file it wrote is whole (atomic writes)
+        typer.echo(f"interrupted ({getattr(exc, 'name', 'SIGINT')}): the report is not "
+                   "finished; run the same command again", err=True)
+        raise typer.Exit(interrupt_exit_code(exc)) from None
     typer.echo(str(path))
