@@ -54,6 +54,9 @@ def test_trial_writes_its_files(tmp_path):
     (["seed=1.5"], "override 'seed=1.5': expected a seed: an integer >= 0"),  # was truncated
     (["seed=-1"], "override 'seed=-1': expected a seed: an integer >= 0"),  # was a traceback
     (["terrain.seed=-1"], "terrain.seed"),
+    (["terrain=image", "terrain.path=/tmp/héight.png"],  # was Hydra's lexer error, no hint
+     ("""override 'terrain.path=/tmp/héight.png': token recognition error at: 'é'; Hydra """
+      """reads 'é' only in a quoted value: write 'terrain.path="/tmp/héight.png"'""")),
     (["terrain=flat", "terrain.gap_width=0.3"],
      "override 'terrain.gap_width=0.3': terrain 'flat' has no key 'gap_width'"),
 ])
@@ -138,3 +141,55 @@ def test_dash_h_is_help_on_every_command(command):
 
     r = CliRunner().invoke(app, [*command, "-h"])
     assert r.exit_code == 0 and "Usage:" in r.output and "--help" in r.output
+
+
+TERMINATED_PLAN = """
+import os, signal, sys, time
+import locoplan.experiment.trial as trial
+
+def run_trial(cfg, out_dir, scenario=None):  # half-way through writing the trial's files
+    (out_dir / "trajectory.npz").write_bytes(b"half")
+    os.kill(os.getpid(), signal.SIGTERM)  # what `timeout` sends
+    time.sleep(60)
+
+trial.run_trial = run_trial
+sys.argv = ["locoplan", "plan", "terrain=flat", "--out", sys.argv[1]]
+from locoplan.cli import main
+main()
+"""
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_plan_terminated_says_so_exits_128_plus_signal_and_leaves_nothing(tmp_path, sig):
+    out = tmp_path / "deep" / "run"
+    script = TERMINATED_PLAN.replace("SIGTERM)", f"{sig})")
+    r = subprocess.run([sys.executable, "-c", script, str(out)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600, check=False)
+    code = {"SIGTERM": 143, "SIGINT": 130}[sig]
+    assert r.returncode == code, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert lines == [f"interrupted ({sig}): the trial was not finished and nothing was written"]
+    assert list(tmp_path.iterdir()) == []  # no out, no hidden .run.tmp, no parents made for it
+
+
+TERMINATED_REPORT = """
+import os, signal, sys
+import locoplan.experiment.report as report
+
+def write_report(sweep_dir, out=None):
+    os.kill(os.getpid(), signal.SIGTERM)
+
+report.write_report = write_report
+sys.argv = ["locoplan", "report", sys.argv[1]]
+from locoplan.cli import main
+main()
+"""
+
+
+def test_a_report_terminated_says_so_and_exits_143(tmp_path):
+    """Not click's "Aborted!" and exit 1: the same line and code as plan and sweep."""
+    r = subprocess.run([sys.executable, "-c", TERMINATED_REPORT, str(tmp_path)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600, check=False)
+    assert r.returncode == 143, r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "interrupted (SIGTERM): the report is not finished; run the same command again"]

@@ -18,9 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import re
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -29,6 +27,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from locoplan.errors import LocoplanError
+from locoplan.outdir import atomic_write_text  # the one atomic writer (also store's callers')
 
 HASH_LEN = 12
 TRIAL_JSON = "trial.json"
@@ -36,6 +35,8 @@ CONFIG_YAML = "config.yaml"
 SWEEP_YAML = "sweep.yaml"
 TRIALS_CSV = "trials.csv"
 LOG_TXT = "log.txt"
+ATTEMPT_PREFIX = ".attempt-"
+"""A trial attempt's temporary folder in the trial's folder (executors.run_isolated)."""
 # Columns that lead trials.csv, in this order, after the swept keys.
 LEAD_COLUMNS = ("trial_id", "status", "success", "reason")
 
@@ -93,30 +94,6 @@ def trial_tag(values: Mapping[str, Any], seed: int) -> str:
     return f"{tag}-s{int(seed)}" if tag else f"s{int(seed)}"
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file in the same folder, fsync it, then rename over ``path``.
-
-    A reader (or a resumed sweep after SIGKILL) sees either the old file or the whole new one.
-    """
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """:func:`atomic_write_text` for bytes (a PNG, ...)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(fd, 0o644)
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def jsonable(value: Any) -> Any:
     """``value`` as strict JSON data: numpy scalars and arrays become Python ones, NaN/inf None."""
     if isinstance(value, Mapping):
@@ -158,8 +135,23 @@ def read_record(trial_dir: Path) -> dict[str, Any] | None:
 
 
 def write_config(trial_dir: Path, cfg_yaml: str) -> None:
+    """Write the trial's config.yaml before it runs, after removing what a killed earlier run
+    left in its folder (:func:`clear_leftovers`)."""
     trial_dir.mkdir(parents=True, exist_ok=True)
+    clear_leftovers(trial_dir)
     atomic_write_text(trial_dir / CONFIG_YAML, cfg_yaml)
+
+
+def clear_leftovers(trial_dir: Path) -> None:
+    """Remove a trial folder's temporaries of a run killed by SIGKILL (which no ``finally``
+    survives): attempt folders (:data:`ATTEMPT_PREFIX`) and atomic writes' ``.<name>.*.tmp``."""
+    import shutil
+
+    for p in trial_dir.glob(".*"):
+        if p.is_dir() and p.name.startswith(ATTEMPT_PREFIX):
+            shutil.rmtree(p, ignore_errors=True)
+        elif p.is_file() and p.name.endswith(".tmp"):
+            p.unlink(missing_ok=True)
 
 
 def write_record(trial_dir: Path, record: Mapping[str, Any], log: str = "") -> None:
