@@ -3,7 +3,8 @@
 The tick's parts are timed by wrapping, for the benchmark's run only, the methods the trial
 loop calls (the executor's reference, the controller's compute and CoM state, the simulator's
 steps, the outcome checks, the planner); a normal trial carries no timing code beyond its own.
-A tick is the wall time from the end of one ``Simulation.step`` call to the end of the next:
+A tick is the wall time from the end of one ``Simulation.step`` (or ``step_each``, the servo
+loop's) call to the end of the next:
 everything the loop does per control period, a replan included when one falls in it.
 """
 
@@ -24,6 +25,9 @@ COMPONENTS = {
     "contacts": ("locoplan.experiment.outcome", "OutcomeMonitor", "foot_contacts"),
 }
 """Component -> (module, class, method) timed per call."""
+ALSO = [("physics", "locoplan.sim.mujoco_sim", "Simulation", "step_each")]
+"""More methods timed as a component's: the physics steps of the servo loop (its per-step joint
+PD included; controller.servo_loop)."""
 PLANNERS = ("coupled.CoupledPlanner", "decoupled.DecoupledPlanner", "nominal.NominalPlanner")
 
 
@@ -33,7 +37,7 @@ def _timed(spent: dict[str, list[float]], ticks: list[float]):
     to spent[name]; the end of every physics call appends a timestamp to ticks."""
     import importlib
 
-    targets = [(name, *spec) for name, spec in COMPONENTS.items()]
+    targets = [(name, *spec) for name, spec in COMPONENTS.items()] + ALSO
     targets += [("planner", f"locoplan.planning.{p.split('.')[0]}", p.split(".")[1], "plan")
                 for p in PLANNERS]
     saved = []
