@@ -11,6 +11,7 @@ Configs are searched in the folders of :func:`locoplan.paths.config_dirs`, first
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -143,13 +144,58 @@ def _kind(v: Any) -> str:
     return "null" if v is None else type(v).__name__
 
 
-def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True) -> DictConfig:
+class ComposeCache:
+    """Hydra's composition of each distinct set of config-group overrides (``terrain=...``,
+    ``robot=...``), for :func:`compose_config` calls that share one (a sweep's grid points):
+    a point whose overrides differ from another's in values only (``planner.x=1``) costs no
+    Hydra composition, its values applied to a copy of the group composition as Hydra applies
+    them. Valid while the config files do not change (one sweep's planning)."""
+
+    def __init__(self) -> None:
+        self._bases: dict[tuple[Any, ...], tuple[DictConfig, dict[str, Any]]] = {}
+
+    def base(self, group_ov: Sequence[str], dirs: Sequence[Path]) -> tuple[DictConfig, dict]:
+        key = (tuple(group_ov), tuple(str(d) for d in dirs))
+        if key not in self._bases:
+            self._bases[key] = _compose_base(group_ov, dirs)
+        return self._bases[key]
+
+
+def _compose_base(group_ov: Sequence[str], dirs: Sequence[Path]) -> tuple[DictConfig, dict]:
+    """The composition of the group overrides alone (no values applied, unresolved, no hydra
+    node) and Hydra's group choices."""
+    base = _compose_raw(group_ov, dirs, hydra_config=True)
+    choices = dict(base.hydra.runtime.choices)
+    with open_dict(base):
+        del base["hydra"]
+    return base, choices
+
+
+def _apply_values(base: DictConfig, value_ov: Sequence[str]) -> DictConfig | None:
+    """``base`` (a group composition) with the value overrides applied by Hydra's own parser
+    and merge, as its compose applies them after the defaults; None if that raises (the
+    caller then composes with Hydra, whose error is the one to report)."""
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(overrides=list(value_ov))
+        cfg = copy.deepcopy(base)  # its flags (struct, as Hydra sets it) included
+        ConfigLoaderImpl._apply_overrides_to_config(parsed, cfg)
+    except Exception:  # noqa: BLE001 -- see the docstring
+        return None
+    return cfg
+
+
+def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True,
+                   cache: ComposeCache | None = None) -> DictConfig:
     """Compose ``configs/config.yaml`` with Hydra overrides such as ``terrain=flat seed=3``.
 
     Values keep the type of their default: ``gait.velocity=fast`` is rejected because the default
     is a number. The result is read-only. For an image terrain, ``terrain.path`` is resolved to
     the file and its sidecar merged; ``terrain_file=False`` skips that (a sweep's base config,
-    whose ``terrain.path`` is swept, has no file yet).
+    whose ``terrain.path`` is swept, has no file yet). ``cache``: reuse the Hydra compositions
+    of the config-group overrides across calls (:class:`ComposeCache`; the same config).
     """
     overrides = [str(o) for o in overrides]
     for o in overrides:
@@ -159,12 +205,12 @@ def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True) 
     groups = _group_names(dirs)
     group_ov = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") in groups]
     value_ov = [o for o in overrides if o not in group_ov]
-    base = _compose_raw(group_ov, dirs, hydra_config=True)
-    choices = dict(base.hydra.runtime.choices)
-    with open_dict(base):
-        del base["hydra"]
+    base, choices = cache.base(group_ov, dirs) if cache is not None else _compose_base(
+        group_ov, dirs)
     _check_keys_exist(base, choices, value_ov)
-    cfg = _compose_raw(overrides, dirs)
+    cfg = _apply_values(base, value_ov) if cache is not None else None
+    if cfg is None:
+        cfg = _compose_raw(overrides, dirs)
     for o in value_ov:
         key = o.split("=", 1)[0].lstrip("+~")
         old = OmegaConf.select(base, key, default=None)
