@@ -53,9 +53,11 @@ TRACEBACK_LINES = 15
 KEEP = ("failures", "all", "none")
 """``sweep --keep``: the trials whose plan and pictures are kept (failures: unsuccessful ones)."""
 PRELOAD = ("locoplan.experiment.trial", "locoplan.experiment.warm", "matplotlib.figure",
-           "matplotlib.backends.backend_agg")
+           "matplotlib.backends.backend_agg", "locoplan.cli")
 """Modules the fork server imports once for all trials (warm: the compiled kernels loaded;
-matplotlib: the pictures of the trials ``--keep`` keeps, about 1 s of CPU to import)."""
+matplotlib: the pictures of the trials ``--keep`` keeps, about 1 s of CPU to import;
+locoplan.cli: what the ``locoplan`` script imports, which multiprocessing reruns in every
+worker of a sweep started from it, as ``__mp_main__``, about 40 ms of CPU each)."""
 _FORK = None
 
 
@@ -69,6 +71,16 @@ def _fork_context():
         ctx.set_forkserver_preload(list(PRELOAD))
         _FORK = ctx
     return _FORK
+
+
+def start_fork_server() -> None:
+    """Start the fork server now (it imports PRELOAD, a few seconds, in its own process) rather
+    than at the first trial: a sweep calls it before composing and validating its grid, which
+    then overlaps those imports. Idempotent; the server exits with this process."""
+    from multiprocessing import forkserver
+
+    _fork_context()
+    forkserver.ensure_running()
 
 
 def _forked_worker(spec: dict[str, Any], log_path: str, env: dict[str, str], cwd: str) -> None:

@@ -9,6 +9,8 @@ isolated workers (executors.py) and record each one as it ends.
 from __future__ import annotations
 
 import datetime as _dt
+import functools
+import inspect
 import os
 import re
 import sys
@@ -20,7 +22,7 @@ from typing import Any, TextIO
 
 from omegaconf import DictConfig, OmegaConf
 
-from locoplan.config import compose_config, to_yaml, with_values
+from locoplan.config import ComposeCache, compose_config, to_yaml, with_values
 from locoplan.errors import LocoplanError
 from locoplan.experiment import store
 from locoplan.experiment.executors import (
@@ -32,6 +34,7 @@ from locoplan.experiment.executors import (
     iter_local,
     iter_ray,
     resolve_trial_fn,
+    start_fork_server,
 )
 from locoplan.experiment.grid import Grid, GridPoint, expand_grid, seed_override
 from locoplan.experiment.progress import Progress
@@ -116,11 +119,22 @@ def _at_point(exc: LocoplanError, grid: Grid, point: GridPoint) -> LocoplanError
 
 
 def plan_trials(grid: Grid, seeds: int,
-                compose: Callable[[list[str]], DictConfig] = compose_config,
-                validate: Callable[[DictConfig], Any] | None = None) -> list[PlannedTrial]:
+                compose: Callable[[list[str]], DictConfig] | None = None,
+                validate: Callable[..., Any] | None = None) -> list[PlannedTrial]:
     """Compose every trial's config, seed-major: all points with seed 0, then all with seed 1,
     ... so that early results cover the grid. ``validate`` (the trial function's checks) runs
-    on every point's seed-0 config. The first bad point raises a LocoplanError that names it."""
+    on every point's seed-0 config; one that takes ``parts`` is given one dict for all points,
+    to build what points share (a terrain, a robot) once. The first bad point raises a
+    LocoplanError that names it. ``compose`` defaults to :func:`compose_config` with one
+    :class:`ComposeCache` for the grid (one Hydra composition per distinct set of group
+    overrides: points that differ in values only cost none)."""
+    if compose is None:
+        cache = ComposeCache()
+
+        def compose(ov: list[str]) -> DictConfig:
+            return compose_config(ov, cache=cache)
+    if validate is not None and "parts" in inspect.signature(validate).parameters:
+        validate = functools.partial(validate, parts={})
     per_point = []
     for p in grid.points:
         try:
@@ -215,10 +229,14 @@ def run_sweep(
     _check_options(name, seeds, jobs, backend, address, timeout_s, retries, keep)
     grid = expand_grid(overrides)
     fn = resolve_trial_fn(trial_fn)
+    if backend == "local":
+        start_fork_server()  # its imports run while this process composes and validates
+    cache = ComposeCache()
     # the constant overrides only: a swept terrain.path is not a file yet
     base_cfg = compose_config([*grid.base_overrides, seed_override(0)],
-                              terrain_file="terrain.path" not in grid.swept_keys)
-    planned = plan_trials(grid, seeds, validate=getattr(fn, "validate", None))
+                              terrain_file="terrain.path" not in grid.swept_keys, cache=cache)
+    planned = plan_trials(grid, seeds, functools.partial(compose_config, cache=cache),
+                          validate=getattr(fn, "validate", None))
     out = Path(out_dir) if out_dir is not None else Path("results") / "sweeps" / name
     check_out_dir(out, f"--out '{out}'" if out_dir is not None else f"sweep folder '{out}'")
     existing = store.index_trials(out)
