@@ -21,7 +21,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
+from locoplan.config import to_yaml
 from locoplan.control.executor import PhaseExecutor
 from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.artifacts import keep_trial_files
@@ -46,17 +48,48 @@ from locoplan.sim.mujoco_sim import Simulation, SimulationDiverged
 from locoplan.terrain import CostMap, build_heightmap
 
 
-class Scenario:
-    """Everything a trial needs, built (and so validated) before any simulation starts."""
+def _key(*nodes) -> str:
+    return "\n---\n".join(to_yaml(n) if OmegaConf.is_config(n) else repr(n) for n in nodes)
 
-    def __init__(self, cfg) -> None:
+
+def _shared(parts: dict | None, key: tuple, build):
+    """``build()``, or what it returned for ``key`` before when ``parts`` holds it."""
+    if parts is None:
+        return build()
+    if key not in parts:
+        parts[key] = build()
+    return parts[key]
+
+
+class Scenario:
+    """Everything a trial needs, built (and so validated) before any simulation starts.
+
+    ``parts``: a dict in which the terrain's height map, the robot model and the cost map are
+    kept under keys made of every config value they are built from (terrain and seed; robot;
+    both and costmap), so that scenarios sharing them build them once. The generator's state
+    after the terrain's draws is kept with the map, so the rest of the scenario (the planner's
+    draws) is the same either way. The kept objects are shared: what uses ``parts`` must not
+    change them (validation only builds and discards).
+    """
+
+    def __init__(self, cfg, parts: dict | None = None) -> None:
         check_run_config(cfg)
         self.cfg = cfg
         self.rng = np.random.default_rng(int(cfg.seed))
-        # compose_config already folded any sidecar into cfg.terrain: every key is final.
-        self.heightmap = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
-        self.robot = load_robot(cfg.robot)
-        self.costmap = CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius)
+        terrain_key = _key(cfg.terrain, int(cfg.seed))
+
+        def terrain():
+            # compose_config already folded any sidecar into cfg.terrain: every key is final.
+            hm = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
+            return hm, self.rng.bit_generator.state
+
+        self.heightmap, state = _shared(parts, ("terrain", terrain_key), terrain)
+        self.rng.bit_generator.state = state
+        robot_key = _key(cfg.robot)
+        self.robot = _shared(parts, ("robot", robot_key), lambda: load_robot(cfg.robot))
+        self.costmap = _shared(
+            parts, ("costmap", terrain_key, robot_key, _key(cfg.costmap)),
+            lambda: CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius))
         # what the planner sees: the true maps themselves unless errors.map is on
         self.map = PerceivedMap(self.heightmap, self.costmap, map_errors(cfg), cfg.costmap,
                                 self.robot.foot_radius, int(cfg.seed))
@@ -66,11 +99,13 @@ class Scenario:
         self.errors = ErrorParams.from_config(cfg)
 
 
-def validate_config(cfg) -> None:
+def validate_config(cfg, parts: dict | None = None) -> None:
     """The checks ``locoplan plan`` makes before simulating: build the scenario (terrain with the
     config's seed, cost map, robot model, gait, planner). Raises a LocoplanError on bad input.
-    A sweep calls it, as ``run_trial.validate``, on every grid point before anything runs."""
-    Scenario(cfg)
+    A sweep calls it, as ``run_trial.validate``, on every grid point before anything runs, with
+    one ``parts`` for the grid (:class:`Scenario`): each distinct terrain, robot and cost map is
+    built once, the per-point rest (config checks, gait, planner, errors) for every point."""
+    Scenario(cfg, parts)
 
 
 def controller_friction(cfg) -> float:
