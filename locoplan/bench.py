@@ -108,7 +108,11 @@ def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL) -> 
     """A real sweep of ``trials`` trials run with 1 job and with 2, one after the other.
 
     sweep_overhead_s_per_trial: (the 1-job sweep's wall time less the trials' own wall times,
-    as run_trial measured them) per trial [s]: process start, imports, validation, writing.
+    as run_trial measured them, and less the time their workers spent drawing the pictures
+    ``--keep`` keeps, as keep_ms measured it) per trial [s]: composing and validating the
+    grid, the fork server's start, process start, writing the trial's files and record.
+    sweep_keep_s_per_trial: that picture time per trial [s] (these short trials end without
+    reaching the goal, so the default ``--keep failures`` keeps them all).
     sweep_speedup_2_jobs: the 1-job wall time over the 2-job one (2 at most on 2 free cores).
     """
     import io
@@ -133,14 +137,17 @@ def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL) -> 
             out[f"sweep_wall_s_{jobs}_job{'s' if jobs > 1 else ''}"] = wall
             if jobs == 1:
                 trial_wall = sum(float(r["wall_time_s"]) for r in recs)
+                keep_s = sum(float(r.get("keep_ms", 0.0)) for r in recs) / 1e3
                 out["sweep_trial_wall_s"] = trial_wall
-                out["sweep_overhead_s_per_trial"] = (wall - trial_wall) / trials
+                out["sweep_keep_s_per_trial"] = keep_s / trials
+                out["sweep_overhead_s_per_trial"] = (wall - trial_wall - keep_s) / trials
         out["sweep_speedup_2_jobs"] = out["sweep_wall_s_1_job"] / out["sweep_wall_s_2_jobs"]
     finally:
         shutil.rmtree(root, ignore_errors=True)
     print(f"sweep of {trials} trials: {out['sweep_wall_s_1_job']:.1f} s on 1 job, "
           f"{out['sweep_wall_s_2_jobs']:.1f} s on 2 ({out['sweep_speedup_2_jobs']:.2f}x); "
-          f"overhead {out['sweep_overhead_s_per_trial']:.2f} s per trial")
+          f"overhead {out['sweep_overhead_s_per_trial']:.2f} s per trial "
+          f"(and {out['sweep_keep_s_per_trial']:.2f} s of pictures)")
     return out
 
 

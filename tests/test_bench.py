@@ -29,3 +29,32 @@ def test_bench_refuses_a_negative_sweep_size_in_one_line():
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [
         "error: --sweep-trials -1: expected an integer >= 0"]
+
+
+def test_sweep_overhead_is_the_wall_time_less_the_trials_and_their_pictures(monkeypatch):
+    """The sweep bench's arithmetic on a stand-in sweep and clock: 1 job takes 20 s, 2 jobs
+    10 s; 4 trials of 3 s each, 3 of them kept (0.5 s of pictures each)."""
+    from types import SimpleNamespace
+
+    from locoplan import bench
+    from locoplan.experiment import store
+
+    clock = SimpleNamespace(now=0.0)
+    monkeypatch.setattr(bench, "time", SimpleNamespace(perf_counter=lambda: clock.now))
+
+    def fake_sweep(overrides, name, trials, *, out_dir, jobs, progress):
+        for i in range(trials):
+            rec = {"trial_id": f"{i:012x}", "status": "ok", "success": False,
+                   "reason": "timeout", "wall_time_s": 3.0}
+            if i:
+                rec["keep_ms"] = 500.0
+            store.write_record(out_dir / f"s{i}-{i:012x}", rec)
+        clock.now += 20.0 / jobs
+
+    monkeypatch.setattr("locoplan.experiment.sweep.run_sweep", fake_sweep)
+    r = bench.sweep_scaling(4)
+    assert r["sweep_wall_s_1_job"] == 20.0 and r["sweep_wall_s_2_jobs"] == 10.0
+    assert r["sweep_trial_wall_s"] == 12.0
+    assert r["sweep_keep_s_per_trial"] == 1.5 / 4
+    assert r["sweep_overhead_s_per_trial"] == (20.0 - 12.0 - 1.5) / 4
+    assert r["sweep_speedup_2_jobs"] == 2.0
