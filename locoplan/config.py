@@ -246,13 +246,29 @@ def _merge_terrain_sidecar(cfg: DictConfig, override_keys: set[str]) -> None:
 
 
 def with_values(cfg: DictConfig, **dotted: Any) -> DictConfig:
-    """A read-only copy of ``cfg`` with some dotted keys replaced (keys must exist)."""
-    out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    """A read-only copy of ``cfg`` (resolved) with some dotted keys replaced (keys must exist).
+    A deep copy when ``cfg`` holds no interpolation (what compose_config returns): about half
+    the time of re-creating the config from its container, which a sweep did for every seed."""
+    if _has_interpolation(cfg):
+        out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    else:
+        out = copy.deepcopy(cfg)
+    OmegaConf.set_readonly(out, False)
     OmegaConf.set_struct(out, True)
     for k, v in dotted.items():
         OmegaConf.update(out, k, v, merge=False)
     OmegaConf.set_readonly(out, True)
     return out
+
+
+def _has_interpolation(node: Any) -> bool:
+    if isinstance(node, DictConfig):
+        return any(OmegaConf.is_interpolation(node, k) or _has_interpolation(node._get_node(k))
+                   for k in node)
+    if isinstance(node, ListConfig):
+        return any(OmegaConf.is_interpolation(node, i) or _has_interpolation(node._get_node(i))
+                   for i in range(len(node)))
+    return False
 
 
 def to_yaml(cfg: DictConfig) -> str:

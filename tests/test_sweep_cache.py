@@ -100,3 +100,12 @@ def test_a_scenario_from_shared_parts_is_the_scenario_built_alone(overrides):
     # the generator is where the terrain's draws left it: the planner draws the same numbers
     assert shared.rng.bit_generator.state == alone.rng.bit_generator.state
     assert np.array_equal(shared.rng.random(8), alone.rng.random(8))
+
+
+def test_the_seeds_a_sweep_derives_are_the_configs_composed_with_those_seeds():
+    grid = expand_grid(["terrain=flat", "sim.max_time=2"])
+    planned = plan_trials(grid, 4)  # seeds 2 and 3 derived from seed 0's config
+    for t in planned:
+        s = t.point["seed"]
+        assert t.config_yaml == to_yaml(compose_config(["terrain=flat", "sim.max_time=2",
+                                                        f"seed={s}"]))
