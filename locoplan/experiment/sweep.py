@@ -228,9 +228,9 @@ def run_sweep(
     """
     _check_options(name, seeds, jobs, backend, address, timeout_s, retries, keep)
     grid = expand_grid(overrides)
+    if backend == "local":  # its imports run while this process imports, composes, validates
+        start_fork_server()
     fn = resolve_trial_fn(trial_fn)
-    if backend == "local":
-        start_fork_server()  # its imports run while this process composes and validates
     cache = ComposeCache()
     # the constant overrides only: a swept terrain.path is not a file yet
     base_cfg = compose_config([*grid.base_overrides, seed_override(0)],
