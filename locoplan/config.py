@@ -178,6 +178,8 @@ def _apply_values(base: DictConfig, value_ov: Sequence[str]) -> DictConfig | Non
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
+    if any(c in o.split("=", 1)[0] for o in value_ov for c in "/@"):
+        return None  # a nested group or a package: Hydra's defaults list decides what it is
     try:
         parsed = OverridesParser.create().parse_overrides(overrides=list(value_ov))
         cfg = copy.deepcopy(base)  # its flags (struct, as Hydra sets it) included

@@ -23,6 +23,7 @@ OVERRIDES = [
     ["terrain=gap", "terrain.seed=5", "sim.max_time=1e-3", "sim.max_time=4"],
     ["terrain=flat", "+extra.key=1", "controller.friction=null"],
     ["errors=none", "terrain.start=[0.5,0.1]"],
+    ["+planner@extra=coupled", "++sim.newkey=3", "++sim.dt=0.002"],
 ]
 BAD = [["sim.nokey=1"], ["gait.velocity=fast"], ["seed=-1"], ["terrain=nosuch"],
        ["sim.max_time=[1,"], ["terrain=flat", "~sim.nokey"]]
@@ -109,3 +110,16 @@ def test_the_seeds_a_sweep_derives_are_the_configs_composed_with_those_seeds():
         s = t.point["seed"]
         assert t.config_yaml == to_yaml(compose_config(["terrain=flat", "sim.max_time=2",
                                                         f"seed={s}"]))
+
+
+def test_a_nested_group_override_composes_as_hydra_composes_it(tmp_path, monkeypatch):
+    root = tmp_path / "configs"
+    (root / "terrain" / "extras").mkdir(parents=True)
+    (root / "config.yaml").write_text("defaults:\n  - terrain: flat\n  - _self_\nseed: 0\n")
+    (root / "terrain" / "flat.yaml").write_text("name: flat\nwidth: 0.0\n")
+    (root / "terrain" / "extras" / "bump.yaml").write_text("height: 0.05\n")
+    monkeypatch.setattr("locoplan.config.config_dirs", lambda: [root])
+    cache = ComposeCache()
+    for ov in (["+terrain/extras=bump"], ["+terrain/extras=bump", "terrain.width=0.2"]):
+        assert _composed(ov, cache=cache) == _composed(ov), ov
+    assert "bump" not in _composed(["+terrain/extras=bump"], cache=cache)[0]  # a group, added
