@@ -182,6 +182,8 @@ def _apply_values(base: DictConfig, value_ov: Sequence[str]) -> DictConfig | Non
         return None  # a nested group or a package: Hydra's defaults list decides what it is
     try:
         parsed = OverridesParser.create().parse_overrides(overrides=list(value_ov))
+        if any(o.is_sweep_override() for o in parsed):
+            return None  # Hydra refuses those in a single composition
         cfg = copy.deepcopy(base)  # its flags (struct, as Hydra sets it) included
         ConfigLoaderImpl._apply_overrides_to_config(parsed, cfg)
     except Exception:  # noqa: BLE001 -- see the docstring

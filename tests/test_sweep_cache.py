@@ -26,7 +26,7 @@ OVERRIDES = [
     ["+planner@extra=coupled", "++sim.newkey=3", "++sim.dt=0.002"],
 ]
 BAD = [["sim.nokey=1"], ["gait.velocity=fast"], ["seed=-1"], ["terrain=nosuch"],
-       ["sim.max_time=[1,"], ["terrain=flat", "~sim.nokey"]]
+       ["sim.max_time=[1,"], ["terrain=flat", "~sim.nokey"], ["sim.max_time=1,2"]]
 
 
 def _composed(ov, **kw):
