@@ -148,8 +148,9 @@ class ComposeCache:
     """Hydra's composition of each distinct set of config-group overrides (``terrain=...``,
     ``robot=...``), for :func:`compose_config` calls that share one (a sweep's grid points):
     a point whose overrides differ from another's in values only (``planner.x=1``) costs no
-    Hydra composition, its values applied to a copy of the group composition as Hydra applies
-    them. Valid while the config files do not change (one sweep's planning)."""
+    Hydra composition (compose_config applies the values to a copy of the group composition,
+    as Hydra applies them). Valid while the config files do not change (one sweep's
+    planning)."""
 
     def __init__(self) -> None:
         self._bases: dict[tuple[Any, ...], tuple[DictConfig, dict[str, Any]]] = {}
@@ -212,7 +213,10 @@ def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True,
     base, choices = cache.base(group_ov, dirs) if cache is not None else _compose_base(
         group_ov, dirs)
     _check_keys_exist(base, choices, value_ov)
-    cfg = _apply_values(base, value_ov) if cache is not None else None
+    # the group composition with the values applied: one Hydra composition, not a second one
+    # of all the overrides (which gives the same config; it remains for what _apply_values
+    # leaves to Hydra, and for Hydra's own error messages)
+    cfg = _apply_values(base, value_ov)
     if cfg is None:
         cfg = _compose_raw(overrides, dirs)
     for o in value_ov:

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from locoplan import config
 from locoplan.config import ComposeCache, compose_config, to_yaml
 from locoplan.errors import LocoplanError
 from locoplan.experiment.grid import expand_grid
@@ -37,10 +38,20 @@ def _composed(ov, **kw):
     return (to_yaml(cfg), OmegaConf.is_readonly(cfg), OmegaConf.is_struct(cfg))
 
 
-def test_a_cached_composition_is_the_one_hydra_composes_and_fails_alike():
+@pytest.fixture
+def by_hydra(monkeypatch):
+    """compose_config with every override composed by Hydra (the values too), as it was."""
+    def compose(ov):
+        with monkeypatch.context() as m:
+            m.setattr(config, "_apply_values", lambda base, value_ov: None)
+            return _composed(ov)
+    return compose
+
+
+def test_a_composition_is_the_one_hydra_composes_and_fails_alike(by_hydra):
     cache = ComposeCache()
     for ov in OVERRIDES + BAD + OVERRIDES:  # the second round from the cache's compositions
-        assert _composed(ov, cache=cache) == _composed(ov), ov
+        assert _composed(ov, cache=cache) == _composed(ov) == by_hydra(ov), ov
     assert _composed(BAD[0])[0] == "error"
 
 
@@ -54,10 +65,12 @@ def test_a_cached_composition_is_a_copy_later_overrides_do_not_reach():
 
 
 @pytest.mark.parametrize("validate", [None, validate_config])
-def test_a_grid_plans_the_same_trials_with_and_without_the_caches(validate):
+def test_a_grid_plans_the_same_trials_with_and_without_the_caches(validate, monkeypatch):
     grid = expand_grid(["terrain=flat,stepping_stones", "planner.stability_margin=0.05,0.1",
                         "sim.max_time=2"])
-    fresh = plan_trials(grid, 3, compose=compose_config, validate=None)
+    with monkeypatch.context() as m:  # every composition Hydra's, no cache, no shared parts
+        m.setattr(config, "_apply_values", lambda base, value_ov: None)
+        fresh = plan_trials(grid, 3, compose=compose_config, validate=None)
     cached = plan_trials(grid, 3, validate=validate)
     assert len(fresh) == 12
     assert [(t.trial_id, t.dirname, t.config_yaml, t.point, t.planner) for t in cached] == [
@@ -112,7 +125,7 @@ def test_the_seeds_a_sweep_derives_are_the_configs_composed_with_those_seeds():
                                                         f"seed={s}"]))
 
 
-def test_a_nested_group_override_composes_as_hydra_composes_it(tmp_path, monkeypatch):
+def test_a_nested_group_override_composes_as_hydra_composes_it(tmp_path, monkeypatch, by_hydra):
     root = tmp_path / "configs"
     (root / "terrain" / "extras").mkdir(parents=True)
     (root / "config.yaml").write_text("defaults:\n  - terrain: flat\n  - _self_\nseed: 0\n")
@@ -121,5 +134,5 @@ def test_a_nested_group_override_composes_as_hydra_composes_it(tmp_path, monkeyp
     monkeypatch.setattr("locoplan.config.config_dirs", lambda: [root])
     cache = ComposeCache()
     for ov in (["+terrain/extras=bump"], ["+terrain/extras=bump", "terrain.width=0.2"]):
-        assert _composed(ov, cache=cache) == _composed(ov), ov
+        assert _composed(ov, cache=cache) == _composed(ov) == by_hydra(ov), ov
     assert "bump" not in _composed(["+terrain/extras=bump"], cache=cache)[0]  # a group, added
