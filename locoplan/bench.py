@@ -113,6 +113,11 @@ def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL) -> 
     grid, the fork server's start, process start, writing the trial's files and record.
     sweep_keep_s_per_trial: that picture time per trial [s] (these short trials end without
     reaching the goal, so the default ``--keep failures`` keeps them all).
+    sweep_worker_overhead_s_p50: the median over the trials of a worker's time (worker_s, from
+    its start to its end as the sweep saw them) less the trial's wall time and pictures [s]:
+    what each further trial costs; the median leaves out the first trial's wait for the fork
+    server. sweep_startup_s: the rest of the overhead, paid once a sweep [s] (the parent's
+    imports, composition and validation, the fork server's start where it is not overlapped).
     sweep_speedup_2_jobs: the 1-job wall time over the 2-job one (2 at most on 2 free cores).
     """
     import io
@@ -141,13 +146,20 @@ def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL) -> 
                 out["sweep_trial_wall_s"] = trial_wall
                 out["sweep_keep_s_per_trial"] = keep_s / trials
                 out["sweep_overhead_s_per_trial"] = (wall - trial_wall - keep_s) / trials
+                per = [float(r["worker_s"]) - float(r["wall_time_s"])
+                       - float(r.get("keep_ms", 0.0)) / 1e3 for r in recs]
+                out["sweep_worker_overhead_s_p50"] = float(np.median(per))
+                out["sweep_startup_s"] = (wall - trial_wall - keep_s
+                                          - trials * out["sweep_worker_overhead_s_p50"])
         out["sweep_speedup_2_jobs"] = out["sweep_wall_s_1_job"] / out["sweep_wall_s_2_jobs"]
     finally:
         shutil.rmtree(root, ignore_errors=True)
     print(f"sweep of {trials} trials: {out['sweep_wall_s_1_job']:.1f} s on 1 job, "
           f"{out['sweep_wall_s_2_jobs']:.1f} s on 2 ({out['sweep_speedup_2_jobs']:.2f}x); "
           f"overhead {out['sweep_overhead_s_per_trial']:.2f} s per trial "
-          f"(and {out['sweep_keep_s_per_trial']:.2f} s of pictures)")
+          f"(and {out['sweep_keep_s_per_trial']:.2f} s of pictures): "
+          f"{out['sweep_worker_overhead_s_p50']:.2f} s a trial (median) and "
+          f"{out['sweep_startup_s']:.1f} s once")
     return out
 
 

@@ -33,7 +33,8 @@ def test_bench_refuses_a_negative_sweep_size_in_one_line():
 
 def test_sweep_overhead_is_the_wall_time_less_the_trials_and_their_pictures(monkeypatch):
     """The sweep bench's arithmetic on a stand-in sweep and clock: 1 job takes 20 s, 2 jobs
-    10 s; 4 trials of 3 s each, 3 of them kept (0.5 s of pictures each)."""
+    10 s; 4 trials of 3 s each, 3 of them kept (0.5 s of pictures each); the first worker
+    took 2 s more than its trial and pictures, the others 0.25 s."""
     from types import SimpleNamespace
 
     from locoplan import bench
@@ -46,8 +47,10 @@ def test_sweep_overhead_is_the_wall_time_less_the_trials_and_their_pictures(monk
         for i in range(trials):
             rec = {"trial_id": f"{i:012x}", "status": "ok", "success": False,
                    "reason": "timeout", "wall_time_s": 3.0}
+            rec["worker_s"] = 3.0 + (2.0 if i == 0 else 0.25)
             if i:
                 rec["keep_ms"] = 500.0
+                rec["worker_s"] += 0.5
             store.write_record(out_dir / f"s{i}-{i:012x}", rec)
         clock.now += 20.0 / jobs
 
@@ -58,3 +61,5 @@ def test_sweep_overhead_is_the_wall_time_less_the_trials_and_their_pictures(monk
     assert r["sweep_keep_s_per_trial"] == 1.5 / 4
     assert r["sweep_overhead_s_per_trial"] == (20.0 - 12.0 - 1.5) / 4
     assert r["sweep_speedup_2_jobs"] == 2.0
+    assert r["sweep_worker_overhead_s_p50"] == 0.25
+    assert r["sweep_startup_s"] == 20.0 - 12.0 - 1.5 - 4 * 0.25
