@@ -52,13 +52,15 @@ def _key(*nodes) -> str:
     return "\n---\n".join(to_yaml(n) if OmegaConf.is_config(n) else repr(n) for n in nodes)
 
 
-def _shared(parts: dict | None, key: tuple, build):
-    """``build()``, or what it returned for ``key`` before when ``parts`` holds it."""
+def _shared(parts: dict | None, key, build):
+    """``build()``, or what it returned for ``key()`` before when ``parts`` holds it (the key
+    made only when there are parts: a trial's own scenario pays nothing for it)."""
     if parts is None:
         return build()
-    if key not in parts:
-        parts[key] = build()
-    return parts[key]
+    k = key()
+    if k not in parts:
+        parts[k] = build()
+    return parts[k]
 
 
 class Scenario:
@@ -76,19 +78,20 @@ class Scenario:
         check_run_config(cfg)
         self.cfg = cfg
         self.rng = np.random.default_rng(int(cfg.seed))
-        terrain_key = _key(cfg.terrain, int(cfg.seed))
 
         def terrain():
             # compose_config already folded any sidecar into cfg.terrain: every key is final.
             hm = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
             return hm, self.rng.bit_generator.state
 
-        self.heightmap, state = _shared(parts, ("terrain", terrain_key), terrain)
+        self.heightmap, state = _shared(
+            parts, lambda: ("terrain", _key(cfg.terrain, int(cfg.seed))), terrain)
         self.rng.bit_generator.state = state
-        robot_key = _key(cfg.robot)
-        self.robot = _shared(parts, ("robot", robot_key), lambda: load_robot(cfg.robot))
+        self.robot = _shared(parts, lambda: ("robot", _key(cfg.robot)),
+                             lambda: load_robot(cfg.robot))
         self.costmap = _shared(
-            parts, ("costmap", terrain_key, robot_key, _key(cfg.costmap)),
+            parts, lambda: ("costmap", _key(cfg.terrain, int(cfg.seed)), _key(cfg.robot),
+                            _key(cfg.costmap)),
             lambda: CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius))
         # what the planner sees: the true maps themselves unless errors.map is on
         self.map = PerceivedMap(self.heightmap, self.costmap, map_errors(cfg), cfg.costmap,
