@@ -104,15 +104,17 @@ SWEEP_TRIAL = ("terrain=flat", "sim.max_time=3.0")
 """The trials of the sweep bench: real trials (planner, controller, MuJoCo), 2 s of walking."""
 
 
-def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL) -> dict[str, float]:
+def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL,
+                  keep: str = "none") -> dict[str, float]:
     """A real sweep of ``trials`` trials run with 1 job and with 2, one after the other.
 
     sweep_overhead_s_per_trial: (the 1-job sweep's wall time less the trials' own wall times,
     as run_trial measured them, and less the time their workers spent drawing the pictures
     ``--keep`` keeps, as keep_ms measured it) per trial [s]: composing and validating the
     grid, the fork server's start, process start, writing the trial's files and record.
-    sweep_keep_s_per_trial: that picture time per trial [s] (these short trials end without
-    reaching the goal, so the default ``--keep failures`` keeps them all).
+    sweep_keep_s_per_trial: that picture time per trial [s]; 0 with the bench's default
+    ``keep="none"`` (these short trials end without reaching the goal: ``--keep failures``
+    would draw every one).
     sweep_worker_overhead_s_p50: the median over the trials of a worker's time (worker_s, from
     its start to its end as the sweep saw them) less the trial's wall time and pictures [s]:
     what each further trial costs; the median leaves out the first trial's wait for the fork
@@ -133,8 +135,10 @@ def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL) -> 
         for jobs in (1, 2):
             folder = root / f"jobs{jobs}"
             t0 = time.perf_counter()
+            # keep="none": the sweep's own machinery; pictures are output a user asks for
+            # (--keep), measured apart as sweep_keep_s_per_trial when kept
             run_sweep(list(overrides), f"bench{jobs}", trials, out_dir=folder, jobs=jobs,
-                      progress=io.StringIO())
+                      progress=io.StringIO(), keep=keep)
             wall = time.perf_counter() - t0
             recs = store.load_records(folder)
             if len(recs) != trials or any(r.get("status") != "ok" for r in recs):

@@ -43,7 +43,10 @@ def test_sweep_overhead_is_the_wall_time_less_the_trials_and_their_pictures(monk
     clock = SimpleNamespace(now=0.0)
     monkeypatch.setattr(bench, "time", SimpleNamespace(perf_counter=lambda: clock.now))
 
-    def fake_sweep(overrides, name, trials, *, out_dir, jobs, progress):
+    keeps = []
+
+    def fake_sweep(overrides, name, trials, *, out_dir, jobs, progress, keep):
+        keeps.append(keep)
         for i in range(trials):
             rec = {"trial_id": f"{i:012x}", "status": "ok", "success": False,
                    "reason": "timeout", "wall_time_s": 3.0}
@@ -55,7 +58,8 @@ def test_sweep_overhead_is_the_wall_time_less_the_trials_and_their_pictures(monk
         clock.now += 20.0 / jobs
 
     monkeypatch.setattr("locoplan.experiment.sweep.run_sweep", fake_sweep)
-    r = bench.sweep_scaling(4)
+    r = bench.sweep_scaling(4, keep="failures")
+    assert keeps == ["failures", "failures"]
     assert r["sweep_wall_s_1_job"] == 20.0 and r["sweep_wall_s_2_jobs"] == 10.0
     assert r["sweep_trial_wall_s"] == 12.0
     assert r["sweep_keep_s_per_trial"] == 1.5 / 4
