@@ -52,13 +52,11 @@ def _cost_vs_evaluations(overrides: list[str], plans: list, n_states: int = 6) -
     _, _, _, planner, _, _ = build(cfg)
     picks = np.linspace(1, len(plans) - 1, n_states).astype(int)
     curves = []
-    planner.free_start_cop = False  # mid-course states: the CoP is continuous
     settings = replace(planner.settings, patience=10**6,
                        max_iter=max(CHECKPOINTS) // planner.settings.popsize + 1)
     for k in picks:
         state = replace(plans[k - 1].next_state(), lateral_ref=float(cfg.terrain.start[1]))
-        pb = planner.problem(state)
-
+        pb = planner.problem(state, first=False)  # mid-course: the CoP is continuous
         kp = planner.kernel_problem(pb)
 
         def objective(z, pb=pb, kp=kp):
@@ -79,10 +77,9 @@ def objective_throughput(overrides: list[str], plans: list, seconds: float = 1.0
     time of this process, so a loaded machine does not change it much)."""
     cfg = compose_config(overrides)
     _, _, _, planner, _, _ = build(cfg)
-    planner.free_start_cop = False
     state = replace(plans[len(plans) // 2 - 1].next_state(),
                     lateral_ref=float(cfg.terrain.start[1]))
-    pb = planner.problem(state)
+    pb = planner.problem(state, first=False)  # mid-course: the CoP is continuous
     kp = planner.kernel_problem(pb)
     P = planner.settings.popsize
     rng = np.random.default_rng(0)

@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from locoplan.config import compose_config
-from locoplan.planning.factory import make_planner
+from locoplan.errors import ConfigError
+from locoplan.planning.factory import PLANNERS, make_planner
+from locoplan.planning.protocol import OptimizingPlanner, Planner
 from locoplan.planning.rollout import build, edge_clearance, rollout_plans, start_state
 from locoplan.terrain import HeightMap
 
@@ -148,6 +150,39 @@ def test_factory_builds_both_planners():
     c2 = compose_config(["terrain=flat", "planner=coupled"])
     assert type(make_planner(c2, robot, hm, cm, np.random.default_rng(0))).__name__ \
         == "CoupledPlanner"
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_every_registered_planner_satisfies_the_protocol(name):
+    """Each planner.name of the registry builds a Planner (plan, set_map); the CMA-ES ones
+    also what the bench and the kernel warm-up call (OptimizingPlanner)."""
+    _cfg, robot, hm, cm, _pl, _gait = setup("flat")
+    cfg = compose_config(["terrain=flat", f"planner={name}"])
+    pl = make_planner(cfg, robot, hm, cm, np.random.default_rng(0))
+    assert isinstance(pl, Planner)
+    assert isinstance(pl, OptimizingPlanner) == (name != "nominal")
+
+
+def test_unknown_planner_name_lists_the_registered_ones():
+    _cfg, robot, hm, cm, _pl, _gait = setup("flat")
+    cfg = compose_config(["terrain=flat", "planner.name=cupled"])
+    with pytest.raises(ConfigError) as err:
+        make_planner(cfg, robot, hm, cm, np.random.default_rng(0))
+    msg = str(err.value)
+    assert "\n" not in msg and "planner.name 'cupled'" in msg
+    for name in ("nominal", "coupled", "decoupled", "decoupled_v1"):
+        assert name in msg
+
+
+def test_first_plan_frees_the_start_cop_only_when_asked():
+    """The first-plan branch is explicit: problem(first=...) overrides the planner's record."""
+    _cfg, robot, hm, _cm, pl, gait = setup("flat")
+    st = start_state(robot, hm, gait, pl.margin)
+    assert not pl.planned and pl.problem(st).layout.cop0_idx is not None
+    assert pl.problem(st, first=False).layout.cop0_idx is None
+    pl.plan(st)
+    assert pl.planned and pl.problem(st).layout.cop0_idx is None
+    assert pl.problem(st, first=True).layout.cop0_idx is not None
 
 
 @pytest.mark.parametrize("planner", ["nominal", "coupled", "decoupled"])

@@ -62,15 +62,18 @@ class CoupledPlanner:
     trial executes phases[0] and replans at its end.
     """
 
-    free_df = True
-
-    def __init__(self, cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator):
+    def __init__(self, cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator,
+                 *, free_footholds: bool = True, free_durations: bool | None = None):
+        """free_footholds: the foothold shifts are CMA-ES variables (False: the footholds are
+        fixed before the CoM is planned, the decoupled baseline); free_durations: the phase
+        durations are (None: ``planner.free_durations``)."""
         pc = cfg.planner
         if pc.get("timing") is not None:  # the planner's own nominal timing (decoupled baseline)
             gait = replace(gait, swing_duration=float(pc.timing.swing),
                            stance_duration=float(pc.timing.stance))
         self.gait, self.hm, self.cm, self.rng = gait, heightmap, costmap, rng
-        self.free_T = bool(pc.free_durations)
+        self.free_T = bool(pc.free_durations) if free_durations is None else free_durations
+        self.free_df = free_footholds
         self.horizon = int(pc.horizon)
         self.margin = float(pc.stability_margin)
         self.boxes = Boxes.from_config(pc.bounds)
@@ -298,15 +301,27 @@ class CoupledPlanner:
         return u, xi_ref
 
     # ------------------------------------------------------------------ planning
-    def layout(self, state: PlanState) -> Layout:
-        """The horizon's variables from this state (initial CoP free at the first plan only)."""
+    @property
+    def planned(self) -> bool:
+        """Whether this planner has planned (``plan``) before: a later plan is not the
+        trial's first, whose robot stands and whose start CoP may be free."""
+        return self._previous is not None
+
+    def layout(self, state: PlanState, first: bool | None = None) -> Layout:
+        """The horizon's variables from this state. The initial CoP is free
+        (``planner.free_start_cop``) at the first plan only: ``first``, or (None) when this
+        planner has not planned yet (:attr:`planned`)."""
+        if first is None:
+            first = not self.planned
         return make_layout(self.gait, state.phase, self.horizon, self.boxes,
                            free_T=self.free_T, free_df=self.free_df,
-                           free_cop0=self.free_start_cop and self._previous is None)
+                           free_cop0=self.free_start_cop and first)
 
-    def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None) -> Problem:
-        """The replan's Problem; its u0 is the initial guess (reference: zero DCM offsets)."""
-        layout = self.layout(state)
+    def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None, *,
+                first: bool | None = None) -> Problem:
+        """The replan's Problem; its u0 is the initial guess (reference: zero DCM offsets).
+        ``first``: see :meth:`layout` (the bench plans mid-course states with first=False)."""
+        layout = self.layout(state, first)
         df = None
         if feet_seq is None and self.free_df:
             df = self.foothold_guess(layout, state)

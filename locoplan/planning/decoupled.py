@@ -39,11 +39,10 @@ from locoplan.planning.plan import PlanState
 class DecoupledPlanner(CoupledPlanner):
     """Footholds by a cost-map search, then the CoP by CMA-ES (durations fixed)."""
 
-    free_df = False
-
     def __init__(self, cfg, robot, heightmap, costmap, gait, rng: np.random.Generator):
-        super().__init__(cfg, robot, heightmap, costmap, gait, rng)
-        self.free_T = False  # footholds and timing are fixed before the CoM is planned
+        # footholds and timing are fixed before the CoM is planned
+        super().__init__(cfg, robot, heightmap, costmap, gait, rng, free_footholds=False,
+                         free_durations=False)
         self._path_origin: tuple[float, np.ndarray] | None = None
 
     def body(self, state: PlanState) -> np.ndarray:
@@ -72,10 +71,11 @@ class DecoupledPlanner(CoupledPlanner):
             df[sw] = off @ rot2(state.yaw)
         return fixed, df
 
-    def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None) -> Problem:
+    def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None, *,
+                first: bool | None = None) -> Problem:
         """Footholds searched on the cost map along the commanded path, then fixed."""
-        layout = self.layout(state)
+        layout = self.layout(state, first)
         fixed, df = self.fixed_footholds(layout, state)
         seq = self.nominal_feet(layout, replace(state, com=self.body(state)), df)
-        pb = super().problem(state, feet_seq=seq)
+        pb = super().problem(state, feet_seq=seq, first=first)
         return Problem(pb.layout, pb.state, pb.u0, pb.xi_ref, fixed)

@@ -1,27 +1,53 @@
-"""The composition root of the planners: cfg.planner.name -> a planner with plan(state)."""
+"""The composition root of the planners: cfg.planner.name -> a :class:`Planner` (registry)."""
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from types import MappingProxyType
 
 import numpy as np
 
 from locoplan.errors import ConfigError
-from locoplan.planning.gait import gait_from_config
+from locoplan.planning.gait import Gait, gait_from_config
+from locoplan.planning.protocol import Planner
+
+PlannerConstructor = Callable[..., Planner]
+"""``(cfg, robot, heightmap, costmap, gait, rng) -> Planner``."""
 
 
-def make_planner(cfg, robot, heightmap, costmap, rng: np.random.Generator):
-    """Build the planner named by cfg.planner.name (nominal, coupled, decoupled)."""
+def _nominal(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator) -> Planner:
+    from locoplan.planning.nominal import NominalPlanner
+
+    return NominalPlanner(cfg, robot, heightmap, costmap, gait, rng)
+
+
+def _coupled(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator) -> Planner:
+    from locoplan.planning.coupled import CoupledPlanner
+
+    return CoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
+
+
+def _decoupled(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator) -> Planner:
+    from locoplan.planning.decoupled import DecoupledPlanner
+
+    return DecoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
+
+
+PLANNERS = MappingProxyType({
+    "nominal": _nominal,
+    "coupled": _coupled,
+    "decoupled": _decoupled,
+    "decoupled_v1": _decoupled,  # the same class, configs/planner/decoupled_v1.yaml's values
+})
+"""Planner name (``planner.name``) -> constructor(cfg, robot, heightmap, costmap, gait, rng).
+The constructors import their module when called (the CMA-ES planners load the compiled
+objective, which the nominal planner does not need)."""
+
+
+def make_planner(cfg, robot, heightmap, costmap, rng: np.random.Generator) -> Planner:
+    """Build the planner named by cfg.planner.name (one of :data:`PLANNERS`)."""
     name = str(cfg.planner.name)
     gait = gait_from_config(cfg.gait)
-    if name == "nominal":
-        from locoplan.planning.nominal import NominalPlanner
-
-        return NominalPlanner(cfg, robot, heightmap, costmap, gait, rng)
-    if name == "coupled":
-        from locoplan.planning.coupled import CoupledPlanner
-
-        return CoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
-    if name in ("decoupled", "decoupled_v1"):
-        from locoplan.planning.decoupled import DecoupledPlanner
-
-        return DecoupledPlanner(cfg, robot, heightmap, costmap, gait, rng)
-    raise ConfigError(f"planner.name '{name}'", "expected nominal, coupled, decoupled or decoupled_v1")
+    if name not in PLANNERS:
+        raise ConfigError(f"planner.name '{name}'", f"expected one of {', '.join(PLANNERS)}")
+    return PLANNERS[name](cfg, robot, heightmap, costmap, gait, rng)
