@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from locoplan.config import compose_config
+from locoplan.experiment.status import Status
 from locoplan.planning import kernel
 from locoplan.planning.optimizer import minimize
 from locoplan.planning.rollout import build, edge_clearance, rollout_plans
@@ -138,7 +139,7 @@ def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL,
                       progress=io.StringIO(), keep=keep)
             wall = time.perf_counter() - t0
             recs = store.load_records(folder)
-            if len(recs) != trials or any(r.get("status") != "ok" for r in recs):
+            if len(recs) != trials or any(r.get("status") != Status.OK for r in recs):
                 raise RuntimeError(f"sweep bench: {len(recs)} of {trials} trials ok in {folder}")
             out[f"sweep_wall_s_{jobs}_job{'s' if jobs > 1 else ''}"] = wall
             if jobs == 1:

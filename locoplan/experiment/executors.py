@@ -41,10 +41,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from locoplan.experiment.status import Reason, Status
 from locoplan.experiment.store import ATTEMPT_PREFIX, SweepError, atomic_write_text, jsonable
 
 DEFAULT_TRIAL_FN = "locoplan.experiment.trial:run_trial"
-RETRIED = ("error", "crashed")
+RETRIED = (Status.ERROR, Status.CRASHED)
 # A worker killed by one of these was interrupted with the sweep (Ctrl-C, kill of the process
 # group): its trial is not finished and is not recorded, so that --resume runs it.
 INTERRUPTS = ("SIGINT", "SIGTERM", "SIGHUP")
@@ -251,11 +252,11 @@ def worker_main(spec: dict[str, Any]) -> None:
             raise KeyError(f"trial function's result lacks {', '.join(missing)}")
         public = {k: v for k, v in result.items() if not str(k).startswith("_")}  # "_": in-memory
         public.update(_keep(fn, spec.get("keep", "none"), cfg, out_dir, result))
-        out: dict[str, Any] = {"status": "ok", "result": public}
+        out: dict[str, Any] = {"status": Status.OK, "result": public}
     except (Exception, SystemExit) as exc:  # noqa: BLE001 -- a trial that raises is recorded
         lines = traceback.format_exc().rstrip().splitlines()
         msg = " ".join(f"{type(exc).__name__}: {exc}".split())
-        out = {"status": "error", "error": msg, "traceback": "\n".join(lines[-TRACEBACK_LINES:])}
+        out = {"status": Status.ERROR, "error": msg, "traceback": "\n".join(lines[-TRACEBACK_LINES:])}
     atomic_write_text(Path(spec["result"]), json.dumps(jsonable(out), allow_nan=False))
 
 
@@ -276,18 +277,18 @@ def _classify(rc: int, timed_out: bool, result: dict | None, log: str,
     fatal = [ln for ln in lines[:-TRACEBACK_LINES] if ln.startswith("Fatal Python error")]
     log_tail = "\n".join(fatal[-1:] + lines[-TRACEBACK_LINES:])
     if timed_out:
-        return {"status": "timeout", "success": False, "reason": "timeout",
+        return {"status": Status.TIMEOUT, "success": False, "reason": Reason.TIMEOUT,
                 "error": f"killed after {timeout_s:g} s (--timeout)"}
-    if rc == 0 and result and result.get("status") == "ok":
-        return {**result["result"], "status": "ok"}
-    if rc == 0 and result and result.get("status") == "error":
-        return {"status": "error", "success": False, "reason": "error",
+    if rc == 0 and result and result.get("status") == Status.OK:
+        return {**result["result"], "status": Status.OK}
+    if rc == 0 and result and result.get("status") == Status.ERROR:
+        return {"status": Status.ERROR, "success": False, "reason": Reason.ERROR,
                 "error": result.get("error", ""), "traceback": result.get("traceback", "")}
     if rc < 0:
         name = signal.Signals(-rc).name if -rc in signal.valid_signals() else str(-rc)
-        return {"status": "crashed", "success": False, "reason": "crashed", "signal": name,
+        return {"status": Status.CRASHED, "success": False, "reason": Reason.CRASHED, "signal": name,
                 "exit_code": rc, "error": f"worker died by signal {name}", "traceback": log_tail}
-    return {"status": "crashed", "success": False, "reason": "crashed", "signal": None,
+    return {"status": Status.CRASHED, "success": False, "reason": Reason.CRASHED, "signal": None,
             "exit_code": rc, "error": f"worker exited with code {rc} without a result",
             "traceback": log_tail}
 
@@ -317,7 +318,7 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
         proc = live.start(_forked_worker, spec, str(tmp / "log.txt"),
                           dict(os.environ), os.getcwd())
         if proc is None:
-            return Outcome(task.trial_id, {"status": "interrupted"})
+            return Outcome(task.trial_id, {"status": Status.INTERRUPTED})
         try:
             proc.join(timeout=task.timeout_s)
             if proc.exitcode is None:
@@ -345,7 +346,7 @@ def run_with_retries(task: TrialTask, live: LiveProcesses | None = None) -> Outc
         out = run_isolated(task, live)
         out.record["attempts"] = attempt
         if is_interrupted(out.record):
-            out.record["status"] = "interrupted"
+            out.record["status"] = Status.INTERRUPTED
         if out.record["status"] not in RETRIED:
             break
     return out
@@ -353,8 +354,8 @@ def run_with_retries(task: TrialTask, live: LiveProcesses | None = None) -> Outc
 
 def is_interrupted(record: dict[str, Any]) -> bool:
     """Whether the attempt was cut short by the sweep's own interruption (not a trial outcome)."""
-    return record.get("status") == "interrupted" or (
-        record.get("status") == "crashed" and record.get("signal") in INTERRUPTS)
+    return record.get("status") == Status.INTERRUPTED or (
+        record.get("status") == Status.CRASHED and record.get("signal") in INTERRUPTS)
 
 
 def iter_local(tasks: Sequence[TrialTask], jobs: int) -> Generator[Outcome, None, None]:
@@ -412,8 +413,8 @@ def iter_ray(tasks: Sequence[TrialTask], jobs: int | None,
                 out = ray.get(done[0])
             except Exception as exc:  # noqa: BLE001 -- a lost task or node is a crashed trial
                 msg = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
-                out = Outcome(t.trial_id, {"status": "crashed", "success": False,
-                                           "reason": "crashed", "signal": None, "error": msg,
+                out = Outcome(t.trial_id, {"status": Status.CRASHED, "success": False,
+                                           "reason": Reason.CRASHED, "signal": None, "error": msg,
                                            "attempts": 1})
             yield out
     finally:

@@ -14,8 +14,9 @@ import math
 import mujoco
 import numpy as np
 
-REASONS = ("reached_goal", "fell", "stepped_in_gap", "torque_limit", "joint_limit", "timeout",
-           "diverged")
+from locoplan.experiment.status import TRIAL_REASONS, Reason
+
+REASONS = TRIAL_REASONS
 JOINTS = ("haa", "hfe", "kfe")
 
 
@@ -157,7 +158,7 @@ class OutcomeMonitor:
                 self.detail = (f"{self.joint_names[j]} demanded {tau[self._act][j]:.1f} N m, "
                                f"beyond the {self.tau_limit:g} N m limit for {n * self.dt:.3f} s "
                                f"at t={t:.2f} s")
-                return "torque_limit"
+                return Reason.TORQUE_LIMIT
         q = d.qpos[self._qadr]
         excess = np.where(self._limited, np.maximum(self._lo - q, q - self._hi), -np.inf)
         speed = np.abs(d.qvel[self._dadr])
@@ -166,14 +167,14 @@ class OutcomeMonitor:
         if excess[j] > self.range_tol:
             self.detail = (f"{self.joint_names[j]} at {q[j]:.3f} rad, {excess[j]:.3f} rad past "
                            f"its range [{self._lo[j]:.3f}, {self._hi[j]:.3f}] rad at t={t:.2f} s")
-            return "joint_limit"
+            return Reason.JOINT_LIMIT
         j = int(np.argmax(speed))
         self.max_speed = max(self.max_speed, float(speed[j]))
         if speed[j] > self.speed_limit + self.speed_tol:
             self.detail = (f"{self.joint_names[j]} at {d.qvel[self._dadr][j]:.1f} rad/s, beyond "
                            f"the {self.speed_limit:g} rad/s speed limit (+{self.speed_tol:g} "
                            f"tolerated) at t={t:.2f} s")
-            return "joint_limit"
+            return Reason.JOINT_LIMIT
         return None
 
     def check(self, d: mujoco.MjData, com_x: float, tau: np.ndarray | None = None) -> str | None:
@@ -223,7 +224,7 @@ class OutcomeMonitor:
         tb = self.robot.trunk_body
         if com_x >= self.hm.goal_x:
             self.detail = f"CoM passed the goal x={self.hm.goal_x:.2f} m"
-            return "reached_goal"
+            return Reason.REACHED_GOAL
         base = d.xpos[tb]
         ground = self._height(float(base[0]), float(base[1]))
         R = d.xmat[tb]  # row-major 3 x 3
@@ -231,21 +232,21 @@ class OutcomeMonitor:
         pitch = -math.asin(min(max(R[6], -1.0), 1.0))
         if base[2] - ground < self.fall_height:
             self.detail = f"trunk {base[2] - ground:.3f} m above the ground at x={base[0]:.2f} m"
-            return "fell"
+            return Reason.FELL
         if max(abs(roll), abs(pitch)) > self.fall_angle:
             self.detail = f"roll {roll:.2f} rad, pitch {pitch:.2f} rad at x={base[0]:.2f} m"
-            return "fell"
+            return Reason.FELL
         if body_hit is not None:
             g = int(c.geom1[body_hit]) if int(c.geom2[body_hit]) == self.terrain \
                 else int(c.geom2[body_hit])
             name = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, g)
             self.detail = f"{name} touched the ground at x={c.pos[body_hit][0]:.2f} m"
-            return "fell"
+            return Reason.FELL
         leg = int(np.argmax(self._shank_ticks))
         if self._shank_ticks[leg] * self.dt > self.shank_tol + 1e-9:
             self.detail = (f"{self.robot.legs[leg]} shank on the ground for "
                            f"{self._shank_ticks[leg] * self.dt:.2f} s at t={d.time:.2f} s")
-            return "fell"
+            return Reason.FELL
         if gap_hit is not None:
             g = int(c.geom1[gap_hit]) if int(c.geom2[gap_hit]) == self.terrain \
                 else int(c.geom2[gap_hit])
@@ -254,10 +255,10 @@ class OutcomeMonitor:
             if drop > 0:
                 self.detail += (f", {drop:.2f} m below its lift-off ground or planned foothold "
                                 f"(z {self._foot_ref[g]:.2f} m): slid down a wall")
-            return "stepped_in_gap"
+            return Reason.STEPPED_IN_GAP
         if d.time >= self.max_time:
             self.detail = f"{self.max_time:.0f} s without reaching the goal"
-            return "timeout"
+            return Reason.TIMEOUT
         return None
 
     def summary(self) -> dict:

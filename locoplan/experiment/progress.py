@@ -12,6 +12,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
+from locoplan.experiment.status import Status
+
 BAR_WIDTH = 24
 
 
@@ -49,7 +51,7 @@ class Progress:
         """Count one finished trial (its record) and redraw."""
         self.done += 1
         self.successes += bool(record.get("success"))
-        self.failed += record.get("status", "ok") != "ok"
+        self.failed += record.get("status", Status.OK) != Status.OK
         self.draw()
 
     def seconds_left(self) -> float | None:

@@ -17,14 +17,15 @@ from typing import Any
 import pandas as pd
 
 from locoplan.experiment import store
+from locoplan.experiment.status import TRIAL_REASONS, WALL_TIMEOUT, Reason, Status
 from locoplan.experiment.store import SweepError
 from locoplan.outdir import check_out_dir, make_dirs, write_figure
 
 Z95 = 1.959963984540054  # two-sided 95 % standard normal quantile
 # Every unsuccessful outcome gets its column, seen or not: the trial's own reasons (all of
-# outcome.REASONS but reached_goal, in its order), then the sweep's statuses.
-FAILURES = ("fell", "stepped_in_gap", "torque_limit", "joint_limit", "timeout", "diverged",
-            "error", "crashed", "wall_timeout")
+# TRIAL_REASONS but reached_goal, in its order), then the sweep's statuses.
+FAILURES = (*(r for r in TRIAL_REASONS if r != Reason.REACHED_GOAL), Reason.ERROR,
+            Reason.CRASHED, WALL_TIMEOUT)
 # The paper's figures (reference/paper.md section 8): T-RO Table I, simulation, speed [cm/s].
 PAPER_SPEEDS_CMPS = (("stepping stones", 11.16, 6.29), ("pallet", 9.23, 6.92),
                      ("stairs", 12.79, 11.26), ("gap", 12.76, 9.00))
@@ -81,10 +82,10 @@ def trials_frame(sweep_dir: Path, damaged: list[tuple[Path, str]] | None = None
 
 
 def _outcome(row: pd.Series) -> str:
-    status = row.get("status", "ok")
-    if status == "ok" or pd.isna(status):
+    status = row.get("status", Status.OK)
+    if status == Status.OK or pd.isna(status):
         return str(row.get("reason"))
-    return "wall_timeout" if status == "timeout" else str(status)
+    return WALL_TIMEOUT if status == Status.TIMEOUT else str(status)
 
 
 def _median(s: pd.Series) -> float:
@@ -108,7 +109,7 @@ def summarize(df: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
         v = pd.to_numeric(g.loc[g["_success"], "mean_velocity_mps"]
                           if "mean_velocity_mps" in g else pd.Series(dtype=float),
                           errors="coerce").dropna()
-        ok = g[g["status"] == "ok"] if "status" in g else g
+        ok = g[g["status"] == Status.OK] if "status" in g else g
         row: dict[str, Any] = dict(zip(by, key, strict=True))
         row |= {"trials": n, "successes": k, "success_rate": k / n,
                 "success_ci_low": lo, "success_ci_high": hi,
@@ -274,7 +275,7 @@ def write_report(sweep_dir: Path, out: Path | None = None) -> Path:
                   md_table(comp), ""]
         if paper:
             lines += [paper, ""]
-    bad = df[df["status"] != "ok"] if "status" in df else df.iloc[:0]
+    bad = df[df["status"] != Status.OK] if "status" in df else df.iloc[:0]
     if len(bad):
         lines += ["## Trials that did not finish cleanly", ""]
         lines += [f"- `{r.trial_id}` {r.status}: {r.error}" for r in bad.head(50).itertuples()]

@@ -104,7 +104,9 @@ def jsonable(value: Any) -> Any:
         return jsonable(value.tolist())
     if isinstance(value, float) and not math.isfinite(value):
         return None
-    if value is None or isinstance(value, (bool, int, float, str)):
+    if isinstance(value, str):
+        return str(value)  # a plain str (a Reason or Status member: its value, for YAML too)
+    if value is None or isinstance(value, (bool, int, float)):
         return value
     return str(value)
 

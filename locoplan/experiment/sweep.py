@@ -37,6 +37,7 @@ from locoplan.experiment.executors import (
 )
 from locoplan.experiment.grid import Grid, GridPoint, expand_grid, seed_override
 from locoplan.experiment.progress import Progress
+from locoplan.experiment.status import Status
 from locoplan.experiment.store import SweepError
 from locoplan.outdir import check_out_dir
 
@@ -260,7 +261,7 @@ def run_sweep(
         for t in planned:
             by_id[t.trial_id] = t
             old = records.get(t.trial_id)
-            if old is not None and (not retry_failed or old.get("status") == "ok"):
+            if old is not None and (not retry_failed or old.get("status") == Status.OK):
                 continue
             tdir = existing.get(t.trial_id, out / t.dirname)
             store.write_config(tdir, t.config_yaml)
@@ -278,7 +279,7 @@ def run_sweep(
         try:
             for oc in outcomes:
                 t = by_id[oc.trial_id]
-                if oc.record.get("status") == "interrupted":
+                if oc.record.get("status") == Status.INTERRUPTED:
                     continue  # not finished: stays pending for --resume
                 rec = {"trial_id": t.trial_id, "point": t.point, **oc.record}
                 rec.setdefault("seed", t.point["seed"])
@@ -303,7 +304,7 @@ def run_sweep(
         failures = tuple(
             TrialFailure(r["trial_id"], dict(r.get("point") or {}), str(r.get("status")),
                          str(r.get("error", "")))
-            for r in mine if r.get("status") != "ok"
+            for r in mine if r.get("status") != Status.OK
         )
         return SweepSummary(out, len(planned), len(kept), len(tasks),
                             sum(bool(r.get("success")) for r in mine), failures,

@@ -29,6 +29,7 @@ from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.artifacts import keep_trial_files
 from locoplan.experiment.checks import check_run_config
 from locoplan.experiment.outcome import OutcomeMonitor
+from locoplan.experiment.status import Reason
 from locoplan.outdir import write_npz
 from locoplan.perturb.map import PerceivedMap, map_errors, write_map_picture
 from locoplan.perturb.world import (
@@ -283,14 +284,14 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["contacts"].append([fc[leg] for leg in robot.legs])
             reason = monitor.check(d, float(com[0]), ctrl.demanded)
     except SimulationDiverged as exc:
-        reason = "diverged"
+        reason = Reason.DIVERGED
         monitor.detail = exc.what
     wall = time.perf_counter() - wall0
     com, _ = ctrl.com_state(d)
     distance = float(com[0] - start_x)
     walk_time = sim.time - settle
     result = {
-        "success": reason == "reached_goal",
+        "success": reason == Reason.REACHED_GOAL,
         "reason": reason,
         "detail": monitor.detail,
         "distance_m": distance,
