@@ -90,7 +90,8 @@ def plan(
             typer.echo(f"planned {res['footholds']} footholds, reached: "
                        f"{str(res['reached']).lower()} ({res['detail']}) -> {out_dir}")
             return
-        from locoplan.experiment.trial import Scenario, run_trial
+        from locoplan.experiment.trial import run_trial
+        from locoplan.scenario import Scenario
 
         scenario = Scenario(cfg)  # validates terrain, robot, planner before anything is written
         out_dir = _out_dir(out)

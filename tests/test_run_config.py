@@ -8,9 +8,9 @@ import sys
 
 import pytest
 
+from locoplan.checks import check_run_config
 from locoplan.config import compose_config
 from locoplan.errors import ConfigError
-from locoplan.experiment.checks import check_run_config
 
 BAD = [
     ("sim.dt=0", "sim.dt 0: expected a positive number [s]"),

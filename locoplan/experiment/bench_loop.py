@@ -77,7 +77,8 @@ def bench_loop(sim_seconds: float = 10.0, overrides: tuple[str, ...] = ("terrain
     control_us_*: the executor's reference plus the controller's compute per tick [us].
     """
     from locoplan.config import compose_config
-    from locoplan.experiment.trial import Scenario, run_trial
+    from locoplan.experiment.trial import run_trial
+    from locoplan.scenario import Scenario
 
     extra = ["terrain.goal_x=1000"] if endless else []
     cfg = compose_config([*overrides, f"sim.max_time={sim_seconds}", *extra])

@@ -452,7 +452,7 @@ def show_trial(folder: Path, out: Path | None = None) -> list[Path]:
     """``locoplan show``: redraw a trial folder's pictures from its files into ``out``
     (default: the folder). The terrain is rebuilt from its config.yaml, as the trial built it."""
     from locoplan.config import load_yaml
-    from locoplan.experiment.trial import Scenario
+    from locoplan.scenario import Scenario
 
     folder = Path(folder)
     data = load_trial_data(folder)

@@ -21,87 +21,28 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
-from locoplan.config import to_yaml
 from locoplan.control.executor import PhaseExecutor
 from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.artifacts import keep_trial_files
-from locoplan.experiment.checks import check_run_config
 from locoplan.experiment.outcome import OutcomeMonitor
 from locoplan.experiment.status import Reason
 from locoplan.outdir import write_npz
-from locoplan.perturb.map import PerceivedMap, map_errors, write_map_picture
+from locoplan.perturb.map import write_map_picture
 from locoplan.perturb.world import (
     Actuator,
-    ErrorParams,
     Pushes,
     StateSensor,
     control_steps,
     draw_friction,
     error_rng,
 )
-from locoplan.planning.factory import make_planner
-from locoplan.planning.gait import gait_from_config
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.rollout import first_support_point, footholds_in_holes
-from locoplan.robot.model import load_robot
+from locoplan.scenario import Scenario
 from locoplan.sim.mujoco_sim import Simulation, SimulationDiverged
-from locoplan.terrain import CostMap, build_heightmap
 
-
-def _key(*nodes) -> str:
-    return "\n---\n".join(to_yaml(n) if OmegaConf.is_config(n) else repr(n) for n in nodes)
-
-
-def _shared(parts: dict | None, key, build):
-    """``build()``, or what it returned for ``key()`` before when ``parts`` holds it (the key
-    made only when there are parts: a trial's own scenario pays nothing for it)."""
-    if parts is None:
-        return build()
-    k = key()
-    if k not in parts:
-        parts[k] = build()
-    return parts[k]
-
-
-class Scenario:
-    """Everything a trial needs, built (and so validated) before any simulation starts.
-
-    ``parts``: a dict in which the terrain's height map, the robot model and the cost map are
-    kept under keys made of every config value they are built from (terrain and seed; robot;
-    both and costmap), so that scenarios sharing them build them once. The generator's state
-    after the terrain's draws is kept with the map, so the rest of the scenario (the planner's
-    draws) is the same either way. The kept objects are shared: what uses ``parts`` must not
-    change them (validation only builds and discards).
-    """
-
-    def __init__(self, cfg, parts: dict | None = None) -> None:
-        check_run_config(cfg)
-        self.cfg = cfg
-        self.rng = np.random.default_rng(int(cfg.seed))
-
-        def terrain():
-            # compose_config already folded any sidecar into cfg.terrain: every key is final.
-            hm = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
-            return hm, self.rng.bit_generator.state
-
-        self.heightmap, state = _shared(
-            parts, lambda: ("terrain", _key(cfg.terrain, int(cfg.seed))), terrain)
-        self.rng.bit_generator.state = state
-        self.robot = _shared(parts, lambda: ("robot", _key(cfg.robot)),
-                             lambda: load_robot(cfg.robot))
-        self.costmap = _shared(
-            parts, lambda: ("costmap", _key(cfg.terrain, int(cfg.seed)), _key(cfg.robot),
-                            _key(cfg.costmap)),
-            lambda: CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius))
-        # what the planner sees: the true maps themselves unless errors.map is on
-        self.map = PerceivedMap(self.heightmap, self.costmap, map_errors(cfg), cfg.costmap,
-                                self.robot.foot_radius, int(cfg.seed))
-        self.gait = gait_from_config(cfg.gait)
-        self.planner = make_planner(cfg, self.robot, self.map.heightmap, self.map.costmap,
-                                    self.rng)
-        self.errors = ErrorParams.from_config(cfg)
+__all__ = ["Scenario", "controller_friction", "run_trial", "validate_config"]
 
 
 def validate_config(cfg, parts: dict | None = None) -> None:

@@ -210,7 +210,7 @@ class ErrorParams:
 
 
 def control_steps(cfg) -> int:
-    """Physics steps per control tick (the trial loop's; experiment/checks.py makes sure the
+    """Physics steps per control tick (the trial loop's; locoplan/checks.py makes sure the
     control period is a whole number of them)."""
     return max(1, round(1.0 / (float(cfg.controller.rate) * float(cfg.sim.dt))))
 

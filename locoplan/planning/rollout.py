@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from locoplan.planning import support
-from locoplan.planning.gait import Gait, gait_from_config
+from locoplan.planning.gait import Gait
 from locoplan.planning.plan import PhasePlan, PlanState
 from locoplan.planning.plan_io import plot_plan, write_plan_json
 
@@ -96,17 +96,15 @@ def hole_warning(holes: dict[str, Any]) -> str | None:
 
 
 def build(cfg):
-    """(robot, heightmap, costmap, planner, gait, rng) as the trial builds them for cfg.seed."""
-    from locoplan.planning.factory import make_planner
-    from locoplan.robot.model import load_robot
-    from locoplan.terrain import CostMap, build_heightmap
+    """(robot, heightmap, costmap, planner, gait, rng) of the trial's :class:`Scenario` for cfg
+    (locoplan/scenario.py), the planner planning on the true map: ``errors.map`` is a trial's,
+    whose perceived map is rebuilt as the robot walks (with it off, the trial's planner plans
+    on these very maps)."""
+    from locoplan.scenario import Scenario
 
-    rng = np.random.default_rng(int(cfg.seed))
-    robot = load_robot(cfg.robot)
-    hm = build_heightmap(cfg.terrain, rng, set(cfg.terrain.keys()))
-    cm = CostMap(hm, cfg.costmap, robot.foot_radius)
-    planner = make_planner(cfg, robot, hm, cm, rng)
-    return robot, hm, cm, planner, gait_from_config(cfg.gait), rng
+    sc = Scenario(cfg)
+    sc.planner.set_map(sc.heightmap, sc.costmap)
+    return sc.robot, sc.heightmap, sc.costmap, sc.planner, sc.gait, sc.rng
 
 
 def rollout_plans(cfg, max_phases: int = 200) -> tuple[list[PhasePlan], Any]:

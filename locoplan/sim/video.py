@@ -222,7 +222,7 @@ def write_trial_video(
     """
     from omegaconf import OmegaConf
 
-    from locoplan.experiment.trial import Scenario
+    from locoplan.scenario import Scenario
     from locoplan.sim.mujoco_sim import build_model
 
     trial_dir = Path(trial_dir)
