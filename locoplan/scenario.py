@@ -27,14 +27,13 @@ def _key(*nodes) -> str:
 
 
 def _shared(parts: dict | None, key, build):
-    """``build()``, or what it returned for ``key()`` before when ``parts`` holds it (the key
-    made only when there are parts: a trial's own scenario pays nothing for it)."""
+    """``build()``, or what it returned for ``key`` before when ``parts`` holds it (``key`` is
+    None when there are no parts: a trial's own scenario pays nothing for it)."""
     if parts is None:
         return build()
-    k = key()
-    if k not in parts:
-        parts[k] = build()
-    return parts[k]
+    if key not in parts:
+        parts[key] = build()
+    return parts[key]
 
 
 class Scenario:
@@ -61,15 +60,16 @@ class Scenario:
             hm = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
             return hm, self.rng.bit_generator.state
 
-        self.heightmap, state = _shared(
-            parts, lambda: ("terrain", _key(cfg.terrain, int(cfg.seed))), terrain)
+        keys = (None, None, None)
+        if parts is not None:  # each config serialised once
+            terrain_key, robot_key = _key(cfg.terrain, int(cfg.seed)), _key(cfg.robot)
+            keys = (("terrain", terrain_key), ("robot", robot_key),
+                    ("costmap", terrain_key, robot_key, _key(cfg.costmap)))
+        self.heightmap, state = _shared(parts, keys[0], terrain)
         self.rng.bit_generator.state = state
-        self.robot = _shared(parts, lambda: ("robot", _key(cfg.robot)),
-                             lambda: load_robot(cfg.robot))
+        self.robot = _shared(parts, keys[1], lambda: load_robot(cfg.robot))
         self.costmap = _shared(
-            parts, lambda: ("costmap", _key(cfg.terrain, int(cfg.seed)), _key(cfg.robot),
-                            _key(cfg.costmap)),
-            lambda: CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius))
+            parts, keys[2], lambda: CostMap(self.heightmap, cfg.costmap, self.robot.foot_radius))
         # what the planner sees: the true maps themselves unless errors.map is on
         self.map = PerceivedMap(self.heightmap, self.costmap, map_errors(cfg), cfg.costmap,
                                 self.robot.foot_radius, int(cfg.seed))

@@ -79,7 +79,8 @@ class WholeBodyController:
         self.kp_joint = float(ccfg.kp_joint)
         self.kd_joint = float(ccfg.kd_joint)
         # True: the joint PD runs at every physics step on the tick's joint references
-        # (servo_torque); compute then also leaves the tick's command in self.command
+        # (servo_torque); compute then leaves the tick's command in self.command, and its
+        # torque, unclipped, is the tick's start only (record_demand sets demanded)
         self.servo = bool(ccfg.servo_loop)
         mu = ccfg.friction if friction is None else friction
         if mu is None:
@@ -199,15 +200,15 @@ class WholeBodyController:
         t_pd = self.kp_joint * dq + self.kd_joint * (sol[:, :, 1] - d.qvel[self._qvel])
         tau = np.zeros(self.m.nu)
         tau[self._ctrl] = t_ff + t_pd
+        self.stats.ticks += 1
         if self.servo:  # a new array each tick: an actuation delay line keeps the old ones
             self.command = np.zeros((3, self.m.nu))
             self.command[0, self._ctrl] = t_ff
             self.command[1, self._ctrl] = d.qpos[self._qpos] + dq
             self.command[2, self._ctrl] = sol[:, :, 1]
+            return tau  # the servo loop makes, clips and counts the steps' torques
         self.demanded = tau
-        if not self.servo:  # the servo loop counts its steps' torques (record_demand)
-            self.stats.torque_clipped += int((np.abs(tau) > self.tau_max).sum())
-        self.stats.ticks += 1
+        self.stats.torque_clipped += int((np.abs(tau) > self.tau_max).sum())
         return np.minimum(np.maximum(tau, -self.tau_max), self.tau_max)
 
     def servo_torque(self, d: mujoco.MjData, command: NDArray) -> NDArray:

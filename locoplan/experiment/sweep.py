@@ -128,10 +128,7 @@ def plan_trials(grid: Grid, seeds: int,
     :class:`ComposeCache` for the grid (one Hydra composition per distinct set of group
     overrides: points that differ in values only cost none)."""
     if compose is None:
-        cache = ComposeCache()
-
-        def compose(ov: list[str]) -> DictConfig:
-            return compose_config(ov, cache=cache)
+        compose = functools.partial(compose_config, cache=ComposeCache())
     if validate is not None and "parts" in inspect.signature(validate).parameters:
         validate = functools.partial(validate, parts={})
     per_point = []

@@ -318,33 +318,16 @@ class Actuator:
     def apply(self, tau: NDArray) -> NDArray:
         if not self.active:
             return tau
-        tau = np.array(tau, float)
-        if not self._fifo:
-            self._fifo.extend([tau] * (self.k + 1))
-        else:
-            self._fifo.append(tau)
-        u = self._fifo[0].copy()
-        if self.p.torque_noise > 0:
-            noise = self.p.torque_noise * self.rng.standard_normal(self.nu)
-            self._noise_sq += float(noise @ noise)
-            self._noise_n += self.nu
-            u += noise
-        u = np.clip(u, -self.tau_max, self.tau_max)
+        u = np.array(self.delayed(np.array(tau, float)), float) + self.tick_noise()
         if self.alpha is None:
-            return u
-        if self._y is None:
-            self._y = u.copy()
-        rows = np.empty((self.n_sub, self.nu))
-        y = self._y
-        for i in range(self.n_sub):
-            y += self.alpha * (u - y)
-            rows[i] = y
-        return rows
+            return self.step_torque(u)
+        return np.array([self.step_torque(u) for _ in range(self.n_sub)])
 
-    # -- the joint servo loop (controller.servo_loop): the command is delayed, the torque is
-    # made at every physics step from it and the joints' state
+    # -- the parts of apply; the servo loop (controller.servo_loop) calls them itself: the
+    # command delayed per tick, the torque made at every physics step from it and the joints
     def delayed(self, cmd: NDArray) -> NDArray:
-        """The command (any array) of ``delay_ticks`` ticks ago (the FIFO of ``apply``)."""
+        """The command (any array) of ``delay_ticks`` ticks ago (a FIFO; the first command
+        fills it)."""
         if self.k == 0:
             return cmd
         if not self._fifo:
@@ -354,7 +337,7 @@ class Actuator:
         return self._fifo[0]
 
     def tick_noise(self) -> NDArray | float:
-        """This tick's torque noise (nu,) [N m], held over its physics steps, as ``apply``'s."""
+        """This tick's torque noise (nu,) [N m], held over its physics steps (0.0 when off)."""
         if self.p.torque_noise <= 0:
             return 0.0
         noise = self.p.torque_noise * self.rng.standard_normal(self.nu)
