@@ -107,6 +107,61 @@ def build_force_qp(
     return ForceQPProblem(P=P, c=c, G=G, h_l=h_l.ravel(), h_u=h_u.ravel())
 
 
+class ForceQPBuilder:
+    """build_force_qp for a controller's ticks, without re-allocating what does not change.
+
+    mu, wrench_weight and reg are fixed; per stance-foot count n it keeps the wrench matrix's
+    constant identity blocks, the P diagonal's indices and the bound arrays (h_l's cone rows
+    at -inf, h_u's at 0), and fills only what a tick changes. The arithmetic is
+    build_force_qp's, expression for expression, so the problem is bitwise the same. The
+    problem's h_l and h_u are this builder's arrays: valid until its next call (piqp copies
+    them at setup and update).
+    """
+
+    def __init__(self, mu: float, wrench_weight: NDArray, reg: float) -> None:
+        self.mu = float(mu)
+        self.S = np.asarray(wrench_weight, dtype=float)
+        self.reg = float(reg)
+        self._per_n: dict[int, tuple[NDArray, tuple[NDArray, NDArray], NDArray, NDArray]] = {}
+
+    def _arrays(self, n: int):
+        arrays = self._per_n.get(n)
+        if arrays is None:
+            A = np.zeros((6, 3 * n))
+            for i in range(n):
+                A[0:3, 3 * i:3 * i + 3] = np.eye(3)
+            h_l = np.full((n, 5), -np.inf)
+            h_u = np.zeros((n, 5))
+            arrays = self._per_n[n] = (A, np.diag_indices(3 * n), h_l, h_u)
+        return arrays
+
+    def wrench_matrix(self, feet: NDArray, com: NDArray) -> NDArray:
+        """wrench_matrix(feet, com), in this builder's array for len(feet) feet (overwritten at
+        its next call)."""
+        A = self._arrays(len(feet))[0]
+        r = feet - com  # (n, 3): the skew blocks' entries, as skew(p - com) takes them
+        A[3, 1::3], A[3, 2::3] = -r[:, 2], r[:, 1]
+        A[4, 0::3], A[4, 2::3] = r[:, 2], -r[:, 0]
+        A[5, 0::3], A[5, 1::3] = -r[:, 1], r[:, 0]
+        return A
+
+    def build(self, feet: NDArray, com: NDArray, b: NDArray, G: NDArray, fz_min: NDArray,
+              fz_max: NDArray) -> ForceQPProblem:
+        """build_force_qp(wrench_matrix(feet, com), b, ..., G=G) for feet (n, 3) [m], com (3,)
+        [m], b (6,), G the cone rows of the feet (cone_rows(normals, mu)), fz_min, fz_max (n,)
+        [N]."""
+        n = len(feet)
+        A = self.wrench_matrix(feet, com)
+        _, diag, h_l, h_u = self._arrays(n)
+        S = self.S
+        P = 2.0 * (A.T * S) @ A
+        P[diag] += 2.0 * self.reg
+        c = -2.0 * A.T @ (S * b)
+        h_l[:, 4] = fz_min
+        h_u[:, 4] = fz_max
+        return ForceQPProblem(P=P, c=c, G=G, h_l=h_l.ravel(), h_u=h_u.ravel())
+
+
 class QPSolveError(RuntimeError):
     """piqp did not solve the force QP; carries its status and the problem."""
 
@@ -117,24 +172,48 @@ class QPSolveError(RuntimeError):
 
 
 class ForceQP:
-    """A reusable piqp dense solver for the force QP (one per controller: not thread-safe)."""
+    """Persistent piqp dense solvers for the force QP (one per controller: not thread-safe).
+
+    One solver per QP size (3n variables for n stance feet), set up on its first problem and
+    updated in place (``DenseSolver.update``) with every later one of that size: piqp keeps
+    its workspace instead of allocating and factorising a new one per tick. Every update passes
+    the whole problem (P, c, G, h_l, h_u): with ``preconditioner_reuse_on_update`` off (piqp's
+    default, kept) piqp re-equilibrates the data as setup does and, as it has no warm start,
+    the solution is bitwise a fresh setup's. Leaving out an unchanged G is not: piqp then
+    rescales its stored, already scaled copy, and the forces differ in the last bits.
+    A solver whose solve failed is dropped, so that the next problem of its size starts from a
+    fresh setup as before.
+    """
 
     def __init__(self, max_iter: int = 100, eps: float = 1e-6) -> None:
         self.max_iter = max_iter
         self.eps = eps
+        self._solvers: dict[int, piqp.DenseSolver] = {}
 
-    def solve(self, prob: ForceQPProblem) -> NDArray:
-        """The optimal stacked forces (3n,) [N]; raises QPSolveError when piqp fails."""
+    def _new_solver(self) -> piqp.DenseSolver:
         solver = piqp.DenseSolver()
         solver.settings.verbose = False
         solver.settings.max_iter = self.max_iter
         solver.settings.eps_abs = self.eps
         solver.settings.eps_rel = self.eps
-        solver.setup(
-            np.asfortranarray(prob.P), prob.c, None, None,
-            np.asfortranarray(prob.G), prob.h_l, prob.h_u, None, None,
-        )
+        return solver
+
+    def solve(self, prob: ForceQPProblem) -> NDArray:
+        """The optimal stacked forces (3n,) [N]; raises QPSolveError when piqp fails."""
+        size = len(prob.c)
+        P = np.asfortranarray(prob.P)
+        G = np.asfortranarray(prob.G)  # no copy when the caller keeps G in Fortran order
+        solver = self._solvers.get(size)
+        if solver is None:
+            solver = self._solvers[size] = self._new_solver()
+            solver.setup(P, prob.c, None, None, G, prob.h_l, prob.h_u, None, None)
+        else:
+            solver.update(P=P, c=prob.c, G=G, h_l=prob.h_l, h_u=prob.h_u)
         status = solver.solve()
         if status != piqp.PIQP_SOLVED:
-            raise QPSolveError(status, prob)
+            del self._solvers[size]
+            # a copy: a ForceQPBuilder's problem shares its bound arrays with the next one
+            raise QPSolveError(status, ForceQPProblem(
+                P=prob.P.copy(), c=prob.c.copy(), G=prob.G.copy(), h_l=prob.h_l.copy(),
+                h_u=prob.h_u.copy()))
         return np.array(solver.result.x)

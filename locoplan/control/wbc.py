@@ -18,13 +18,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from locoplan.control.force_qp import (
-    ForceQP,
-    QPSolveError,
-    build_force_qp,
-    cone_rows,
-    wrench_matrix,
-)
+from locoplan.control.force_qp import ForceQP, ForceQPBuilder, QPSolveError, cone_rows
 from locoplan.planning.cart_table import GRAVITY
 
 
@@ -91,6 +85,7 @@ class WholeBodyController:
         self.wrench_weight = np.array([1.0, 1.0, 1.0, 10.0, 10.0, 10.0])
         self.tau_max = robot.torque_limit
         self.qp = ForceQP()
+        self.qp_builder = ForceQPBuilder(self.mu, self.wrench_weight, self.reg)
         self.stats = ControlStats()
         self.demanded = np.zeros(m.nu)  # [N m] the last tick's torques before clipping
         self._jacp = np.zeros((3, m.nv))
@@ -160,17 +155,15 @@ class WholeBodyController:
         F = np.zeros((len(legs), 3))  # force each foot must exert on the ground's reaction
         if stance:
             names = [legs[i] for i in stance]
-            A = wrench_matrix(feet_now[stance], com)
             fz_max = np.array([ref.stance[leg] for leg in names])
             fz_min = np.minimum(self.fz_min, 0.5 * fz_max)
             key = tuple((leg, id(ref.normals[leg])) for leg in names)
             if key != self._cone_key:  # the cone rows change only when the contacts do
                 normals = np.array([ref.normals[leg] for leg in names])
-                self._cone_key, self._cone_G = key, cone_rows(normals, self.mu)
-            prob = build_force_qp(
-                A, b, None, self.mu, fz_min, fz_max, self.wrench_weight, self.reg,
-                G=self._cone_G,
-            )
+                # Fortran order once: piqp takes G so, and gets all of it every tick
+                self._cone_key = key
+                self._cone_G = np.asfortranarray(cone_rows(normals, self.mu))
+            prob = self.qp_builder.build(feet_now[stance], com, b, self._cone_G, fz_min, fz_max)
             try:
                 f = self.qp.solve(prob).reshape(-1, 3)
             except QPSolveError:
