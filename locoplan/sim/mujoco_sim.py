@@ -2,6 +2,13 @@
 
 Physics errors are policy (as in dm_control): MuJoCo's warning counters are compared before and
 after each step, and a new warning or a non-finite state raises SimulationDiverged.
+
+After its steps the simulation computes only the position and velocity stages of the new state
+(MuJoCo's mj_step1 without its checks: kinematics, CoM, Jacobian inputs, contacts, bias forces:
+all that the controller, the sensor and the outcome monitor read), and the next step's first
+physics step completes it with mj_step2 (actuation, acceleration, constraints, integration)
+once the torques are set: mj_step1 + mj_step2 is mj_step. A full mj_forward there would solve
+the constraints for the old torques, which nothing reads and the next mj_step solves again.
 """
 
 from __future__ import annotations
@@ -35,6 +42,10 @@ WATCHED = np.array([int(w) for w in (
 )])
 
 
+MAXVAL = float(mujoco.mjMAXVAL)
+"""mj_checkPos and mj_checkVel reset a state with a value beyond it (or NaN)."""
+
+
 def build_model(robot, heightmap, dt: float,
                 friction: float = DEFAULT_FRICTION) -> mujoco.MjModel:
     """Compile the robot's MJCF with the heightmap as an hfield, at time step dt [s]; every
@@ -58,6 +69,8 @@ class Simulation:
         self.m = build_model(robot, heightmap, float(sim_cfg.dt), mu)
         self.d = mujoco.MjData(self.m)
         self._warn = np.zeros(len(WATCHED), dtype=int)
+        # the state whose position and velocity stages d holds (see _first_step), or None
+        self._staged: tuple[NDArray, NDArray] | None = None
         self.reset(rng, float(sim_cfg.init_pos_noise), float(sim_cfg.init_rot_noise))
 
     def reset(self, rng: np.random.Generator, pos_noise: float, rot_noise: float) -> None:
@@ -78,6 +91,7 @@ class Simulation:
         gap = feet[:, 2] - self.robot.foot_radius - self.hm.height(feet[:, 0], feet[:, 1])
         self.d.qpos[2] = -float(gap.min()) + 0.001
         mujoco.mj_forward(self.m, self.d)
+        self._staged = (self.d.qpos.copy(), self.d.qvel.copy())
         self._warn[:] = self.d.warning.number[WATCHED]
 
     @property
@@ -87,7 +101,11 @@ class Simulation:
     def step_each(self, torque: Callable[[mujoco.MjData], NDArray], n: int) -> None:
         """n physics steps, each with the torques ``torque(d)`` (nu,) [N m] of the state at its
         start (a servo loop at the physics rate), then forward-compute the new state."""
-        for _ in range(n):
+        if n < 1:
+            return self._after_step()
+        self.d.ctrl[:] = torque(self.d)
+        self._first_step()
+        for _ in range(n - 1):
             self.d.ctrl[:] = torque(self.d)
             mujoco.mj_step(self.m, self.d)
         self._after_step()
@@ -98,21 +116,60 @@ class Simulation:
         if ctrl.ndim == 2:
             if len(ctrl) != n:
                 raise ValueError(f"expected {n} rows of torques, got {len(ctrl)}")
-            for row in ctrl:
+            if n < 1:
+                return self._after_step()
+            self.d.ctrl[:] = ctrl[0]
+            self._first_step()
+            for row in ctrl[1:]:
                 self.d.ctrl[:] = row
                 mujoco.mj_step(self.m, self.d)
-        else:
+        elif n >= 1:
             self.d.ctrl[:] = ctrl
-            mujoco.mj_step(self.m, self.d, n)
+            self._first_step()
+            if n > 1:
+                mujoco.mj_step(self.m, self.d, n - 1)
         self._after_step()
 
+    def _first_step(self) -> None:
+        """One mj_step, ctrl and xfrc_applied set: mj_step2 alone where d holds the position and
+        velocity stages of its state (left by reset or the last step, and qpos, qvel untouched
+        since; a change of the model in between must be followed by mj_forward), else mj_step.
+        A state mj_step's own checks would reset (|qpos| or |qvel| beyond mjMAXVAL) is never
+        staged, so mj_step meets it as before."""
+        staged, d = self._staged, self.d
+        self._staged = None
+        if staged is not None and np.array_equal(staged[0], d.qpos) \
+                and np.array_equal(staged[1], d.qvel):
+            mujoco.mj_step2(self.m, d)
+        else:
+            mujoco.mj_step(self.m, d)
+
+    def _stage(self) -> None:
+        """mj_step1 without its checks: the position and velocity stages of d's state."""
+        m, d = self.m, self.d
+        energy = bool(m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY)
+        mujoco.mj_fwdPosition(m, d)
+        mujoco.mj_sensorPos(m, d)
+        if energy:
+            mujoco.mj_energyPos(m, d)
+        mujoco.mj_fwdVelocity(m, d)
+        mujoco.mj_sensorVel(m, d)
+        if energy:
+            mujoco.mj_energyVel(m, d)
+
     def _after_step(self) -> None:
-        mujoco.mj_forward(self.m, self.d)
-        now = self.d.warning.number[WATCHED]
+        d = self.d
+        # mjMAXVAL (1e10): where mj_checkPos and mj_checkVel find nothing; False for NaN
+        if (np.abs(d.qpos) <= MAXVAL).all() and (np.abs(d.qvel) <= MAXVAL).all():
+            self._stage()
+            self._staged = (d.qpos.copy(), d.qvel.copy())
+        else:  # as before: the whole forward pass, then the checks below
+            mujoco.mj_forward(self.m, d)
+        now = d.warning.number[WATCHED]
         if (now > self._warn).any():
             w = mujoco.mjtWarning(int(WATCHED[int(np.argmax(now > self._warn))]))
             raise SimulationDiverged(self.time, f"MuJoCo warning {w.name}")
-        if not (np.isfinite(self.d.qpos).all() and np.isfinite(self.d.qvel).all()):
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise SimulationDiverged(self.time, "non-finite state")
 
     def contacts(self) -> list[tuple[int, int, NDArray]]:
