@@ -4,9 +4,9 @@ Physics errors are policy (as in dm_control): MuJoCo's warning counters are comp
 after each step, and a new warning or a non-finite state raises SimulationDiverged.
 
 After its steps the simulation computes only the position and velocity stages of the new state
-(MuJoCo's mj_step1 without its checks: kinematics, CoM, Jacobian inputs, contacts, bias forces:
-all that the controller, the sensor and the outcome monitor read), and the next step's first
-physics step completes it with mj_step2 (actuation, acceleration, constraints, integration)
+(mj_step1, whose checks find nothing on a bounded state: kinematics, CoM, Jacobian inputs,
+contacts, bias forces: all that the controller, the sensor and the outcome monitor read), and
+the next step's first physics step completes it with mj_step2 (actuation, acceleration, constraints, integration)
 once the torques are set: mj_step1 + mj_step2 is mj_step. A full mj_forward there would solve
 the constraints for the old torques, which nothing reads and the next mj_step solves again.
 """
@@ -91,7 +91,7 @@ class Simulation:
         gap = feet[:, 2] - self.robot.foot_radius - self.hm.height(feet[:, 0], feet[:, 1])
         self.d.qpos[2] = -float(gap.min()) + 0.001
         mujoco.mj_forward(self.m, self.d)
-        self._staged = (self.d.qpos.copy(), self.d.qvel.copy())
+        self._staged = self._state() if self._bounded() else None
         self._warn[:] = self.d.warning.number[WATCHED]
 
     @property
@@ -144,25 +144,20 @@ class Simulation:
         else:
             mujoco.mj_step(self.m, d)
 
-    def _stage(self) -> None:
-        """mj_step1 without its checks: the position and velocity stages of d's state."""
-        m, d = self.m, self.d
-        energy = bool(m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY)
-        mujoco.mj_fwdPosition(m, d)
-        mujoco.mj_sensorPos(m, d)
-        if energy:
-            mujoco.mj_energyPos(m, d)
-        mujoco.mj_fwdVelocity(m, d)
-        mujoco.mj_sensorVel(m, d)
-        if energy:
-            mujoco.mj_energyVel(m, d)
+    def _bounded(self) -> bool:
+        """qpos and qvel within mjMAXVAL (False for NaN): mj_step's checks (mj_checkPos,
+        mj_checkVel, in mj_step1) find nothing and reset nothing."""
+        d = self.d
+        return bool((np.abs(d.qpos) <= MAXVAL).all() and (np.abs(d.qvel) <= MAXVAL).all())
+
+    def _state(self) -> tuple[NDArray, NDArray]:
+        return self.d.qpos.copy(), self.d.qvel.copy()
 
     def _after_step(self) -> None:
         d = self.d
-        # mjMAXVAL (1e10): where mj_checkPos and mj_checkVel find nothing; False for NaN
-        if (np.abs(d.qpos) <= MAXVAL).all() and (np.abs(d.qvel) <= MAXVAL).all():
-            self._stage()
-            self._staged = (d.qpos.copy(), d.qvel.copy())
+        if self._bounded():  # mj_step1: the position and velocity passes of mj_step
+            mujoco.mj_step1(self.m, d)
+            self._staged = self._state()
         else:  # as before: the whole forward pass, then the checks below
             mujoco.mj_forward(self.m, d)
         now = d.warning.number[WATCHED]
