@@ -182,7 +182,8 @@ class ForceQP:
     the solution is bitwise a fresh setup's. Leaving out an unchanged G is not: piqp then
     rescales its stored, already scaled copy, and the forces differ in the last bits.
     A solver whose solve failed is dropped, so that the next problem of its size starts from a
-    fresh setup as before.
+    fresh setup as before (a precaution: in tests an updated solver after a failure solved as
+    a fresh one too).
     """
 
     def __init__(self, max_iter: int = 100, eps: float = 1e-6) -> None:
