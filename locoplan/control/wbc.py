@@ -104,10 +104,18 @@ class WholeBodyController:
         self._act_qvel[self._ctrl] = self._qvel
         self.command = np.zeros((3, m.nu))  # servo loop: [tau_ff, q_ref, qd_ref] per actuator
         self._cone_G: NDArray | None = None
+        self._gravity = np.array([0.0, 0.0, GRAVITY])  # [m/s^2] the support against it
+        # every foot site's translational Jacobian (legs, 3, nv), and where in it the leg's
+        # own joints' columns are (the flat indices of J (legs, 3, 3))
+        n_legs = len(self.legs)
+        self._jacs = np.zeros((n_legs, 3, m.nv))
+        self._leg_cols = (np.arange(n_legs)[:, None, None] * 3 * m.nv
+                          + np.arange(3)[None, :, None] * m.nv + self._qvel[:, None, :])
 
     # -- state read-out ------------------------------------------------------------------------
     def com_state(self, d: mujoco.MjData) -> tuple[NDArray, NDArray]:
-        """Whole-body CoM position [m] and velocity [m/s] (d must be forward-computed)."""
+        """Whole-body CoM position [m] and velocity [m/s] (d's position and velocity stages
+        computed: mj_forward, or mj_step1 as the simulation leaves it)."""
         tb = self.robot.trunk_body
         mujoco.mj_jacSubtreeCom(self.m, d, self._jacc, tb)
         return d.subtree_com[tb].copy(), self._jacc @ d.qvel
@@ -123,7 +131,7 @@ class WholeBodyController:
         R = d.xmat[self.robot.trunk_body].reshape(3, 3)
         omega = R @ d.qvel[3:6]
         force = (
-            self.mass * (ref.com_acc + np.array([0.0, 0.0, GRAVITY]))
+            self.mass * (ref.com_acc + self._gravity)
             + self.kp_pos * (ref.com_pos - com)
             + self.kd_pos * (ref.com_vel - vcom)
         )
@@ -137,7 +145,8 @@ class WholeBodyController:
 
     def compute(self, d: mujoco.MjData, ref: Reference,
                 com_state: tuple[NDArray, NDArray] | None = None) -> NDArray:
-        """Joint torques (nu,) [N m] for the current state; d must be forward-computed.
+        """Joint torques (nu,) [N m] for the current state; d's position and velocity stages
+        must be computed (mj_forward, or mj_step1 as the simulation leaves it).
 
         com_state: the CoM position and velocity of this state if the caller has them.
         """
@@ -145,14 +154,18 @@ class WholeBodyController:
         b, R = self.desired_wrench(d, ref, com, vcom)
         legs = self.legs
         feet_now = d.site_xpos[self._sites]  # (4, 3)
-        J = np.empty((len(legs), 3, 3))
-        vfoot = np.empty((len(legs), 3))
+        jacs = self._jacs
         for i, site in enumerate(self._sites):
-            mujoco.mj_jacSite(self.m, d, self._jacp, None, site)
-            J[i] = self._jacp[:, self._qvel[i]]
-            vfoot[i] = self._jacp @ d.qvel
+            mujoco.mj_jacSite(self.m, d, jacs[i], None, site)
+        J = jacs.take(self._leg_cols)  # (legs, 3, 3): each leg's own joint columns
+        vfoot = jacs @ d.qvel  # (legs, 3) [m/s]
         stance = [i for i, leg in enumerate(legs) if leg in ref.stance]
-        F = np.zeros((len(legs), 3))  # force each foot must exert on the ground's reaction
+        pos_d = np.array([ref.feet_pos[leg] for leg in legs])
+        vel_d = np.array([ref.feet_vel[leg] for leg in legs])
+        # The force each foot must exert on the ground's reaction: for the swing legs a
+        # Cartesian PD force on the foot (the negative of a "ground force"), for the stance legs
+        # (the rows overwritten below) the force QP's. All legs' PD at once: the same numbers.
+        F = -(self.kp_swing * (pos_d - feet_now) + self.kd_swing * (vel_d - vfoot))
         if stance:
             names = [legs[i] for i in stance]
             fz_max = np.array([ref.stance[leg] for leg in names])
@@ -173,13 +186,6 @@ class WholeBodyController:
             self.last_forces = dict(zip(names, f))
         else:
             self.last_forces = {}
-        pos_d = np.array([ref.feet_pos[leg] for leg in legs])
-        vel_d = np.array([ref.feet_vel[leg] for leg in legs])
-        # Swing legs: a Cartesian PD force on the foot (the negative of a "ground force").
-        swing = np.ones(len(legs), dtype=bool)
-        swing[stance] = False
-        F[swing] = -(self.kp_swing * (pos_d[swing] - feet_now[swing])
-                     + self.kd_swing * (vel_d[swing] - vfoot[swing]))
         # tau_ff = h - J^T f (seed eq. 7), per leg
         t_ff = d.qfrc_bias[self._qvel] - np.einsum("lij,li->lj", J, F)
         # Differential IK for all legs at once: desired foot in the desired trunk frame vs now.
