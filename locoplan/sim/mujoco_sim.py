@@ -69,8 +69,8 @@ class Simulation:
         self.m = build_model(robot, heightmap, float(sim_cfg.dt), mu)
         self.d = mujoco.MjData(self.m)
         self._warn = np.zeros(len(WATCHED), dtype=int)
-        # the state whose position and velocity stages d holds (see _first_step), or None
-        self._staged: tuple[NDArray, NDArray] | None = None
+        # the state (qpos, qvel bytes) whose position and velocity stages d holds, or None
+        self._staged: bytes | None = None
         self.reset(rng, float(sim_cfg.init_pos_noise), float(sim_cfg.init_rot_noise))
 
     def reset(self, rng: np.random.Generator, pos_noise: float, rot_noise: float) -> None:
@@ -138,8 +138,7 @@ class Simulation:
         staged, so mj_step meets it as before."""
         staged, d = self._staged, self.d
         self._staged = None
-        if staged is not None and np.array_equal(staged[0], d.qpos) \
-                and np.array_equal(staged[1], d.qvel):
+        if staged is not None and staged == self._state():  # bit for bit
             mujoco.mj_step2(self.m, d)
         else:
             mujoco.mj_step(self.m, d)
@@ -148,14 +147,16 @@ class Simulation:
         """qpos and qvel within mjMAXVAL (False for NaN): mj_step's checks (mj_checkPos,
         mj_checkVel, in mj_step1) find nothing and reset nothing."""
         d = self.d
-        return bool((np.abs(d.qpos) <= MAXVAL).all() and (np.abs(d.qvel) <= MAXVAL).all())
+        return bool(np.abs(d.qpos).max() <= MAXVAL and np.abs(d.qvel).max() <= MAXVAL)
 
-    def _state(self) -> tuple[NDArray, NDArray]:
-        return self.d.qpos.copy(), self.d.qvel.copy()
+    def _state(self) -> bytes:
+        """qpos and qvel, bit for bit (a cheap fingerprint of the state)."""
+        return self.d.qpos.tobytes() + self.d.qvel.tobytes()
 
     def _after_step(self) -> None:
         d = self.d
-        if self._bounded():  # mj_step1: the position and velocity passes of mj_step
+        bounded = self._bounded()
+        if bounded:  # mj_step1: the position and velocity passes of mj_step
             mujoco.mj_step1(self.m, d)
             self._staged = self._state()
         else:  # as before: the whole forward pass, then the checks below
@@ -164,7 +165,8 @@ class Simulation:
         if (now > self._warn).any():
             w = mujoco.mjtWarning(int(WATCHED[int(np.argmax(now > self._warn))]))
             raise SimulationDiverged(self.time, f"MuJoCo warning {w.name}")
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        # bounded implies finite
+        if not bounded and not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise SimulationDiverged(self.time, "non-finite state")
 
     def contacts(self) -> list[tuple[int, int, NDArray]]:
