@@ -51,6 +51,13 @@ class ControlStats:
     qp_failures: int = 0
 
 
+def _as_slice(idx: NDArray) -> NDArray | slice:
+    """idx as the equivalent slice when it is a run of consecutive indices, else idx."""
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
+
+
 class WholeBodyController:
     """Computes joint torques from the MuJoCo state and a Reference. One per simulation."""
 
@@ -102,6 +109,8 @@ class WholeBodyController:
         self._act_qvel = np.zeros(m.nu, dtype=int)
         self._act_qpos[self._ctrl] = self._qpos
         self._act_qvel[self._ctrl] = self._qvel
+        # as slices where the indices run in order (HyQ's do): a view, not a gather, per step
+        self._act_qpos, self._act_qvel = _as_slice(self._act_qpos), _as_slice(self._act_qvel)
         self.command = np.zeros((3, m.nu))  # servo loop: [tau_ff, q_ref, qd_ref] per actuator
         self._cone_G: NDArray | None = None
         self._gravity = np.array([0.0, 0.0, GRAVITY])  # [m/s^2] the support against it
