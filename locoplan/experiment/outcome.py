@@ -27,8 +27,9 @@ def _tolerance(cfg, key: str) -> float:
 
 
 class OutcomeMonitor:
-    """Checks the end conditions of a trial on the forward-computed MuJoCo state, once per
-    control tick, and keeps the per-trial limit and leg-contact numbers (:meth:`summary`).
+    """Checks the end conditions of a trial on the MuJoCo state (its position and velocity
+    stages computed: all it reads), once per control tick, and keeps the per-trial limit and
+    leg-contact numbers (:meth:`summary`).
 
     Checked in this order (the first that holds ends the trial):
 

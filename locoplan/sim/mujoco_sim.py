@@ -100,7 +100,8 @@ class Simulation:
 
     def step_each(self, torque: Callable[[mujoco.MjData], NDArray], n: int) -> None:
         """n physics steps, each with the torques ``torque(d)`` (nu,) [N m] of the state at its
-        start (a servo loop at the physics rate), then forward-compute the new state."""
+        start (a servo loop at the physics rate), then compute the new state's position and
+        velocity stages (mj_step1: what is read between steps; see the module docstring)."""
         if n < 1:
             return self._after_step()
         self.d.ctrl[:] = torque(self.d)
@@ -112,7 +113,8 @@ class Simulation:
 
     def step(self, ctrl: NDArray, n: int) -> None:
         """Apply ctrl (nu,) [N m] for n physics steps, or ctrl (n, nu): one row per step (a
-        motor lag's torques), then forward-compute the new state."""
+        motor lag's torques), then compute the new state's position and velocity stages
+        (mj_step1: what is read between steps; see the module docstring)."""
         if ctrl.ndim == 2:
             if len(ctrl) != n:
                 raise ValueError(f"expected {n} rows of torques, got {len(ctrl)}")
