@@ -58,7 +58,7 @@ def test_swing_peak_speed_matches_the_executed_swing():
         apex = max(lift[2], land[2]) + step
         ts = np.linspace(0.0, T, 4001)
         v = np.array([np.linalg.norm(swing_reference(lift, land, apex, T, t)[1]) for t in ts])
-        got = float(swing_peak_speed(lift, land, np.array(T), step))
+        got = float(swing_peak_speed(lift, land, np.array(T), np.array(apex)))
         assert got <= v.max() * (1 + 1e-9)  # the samples are points of the real curve
         assert got >= 0.97 * v.max()  # and 17 of them find its peak within 3 %
 
@@ -83,7 +83,7 @@ def test_swing_points_and_speed_follow_the_executed_swing_with_a_moved_apex():
                              rng.uniform(-0.15, 0.15)])
             T, step = rng.uniform(0.3, 0.9), 0.1
             apex = max(lift[2], land[2]) + step
-            pts = swing_points(lift, land, step, sa)
+            pts = swing_points(lift, land, np.array(apex), sa)
             ref = np.array([swing_reference(lift, land, apex, T, s * T, sa)[0]
                             for s in SWING_SAMPLES])
             assert np.abs(pts - ref).max() < 1e-12
@@ -91,7 +91,7 @@ def test_swing_points_and_speed_follow_the_executed_swing_with_a_moved_apex():
             ts = np.linspace(0.0, T, 4001)
             v = np.array([np.linalg.norm(swing_reference(lift, land, apex, T, t, sa)[1])
                           for t in ts])
-            got = float(swing_peak_speed(lift, land, np.array(T), step, sa))
+            got = float(swing_peak_speed(lift, land, np.array(T), np.array(apex), sa))
             assert got <= v.max() * (1 + 1e-9)
             # 17 samples miss the vertical peaks at s_apex / 2 and (1 + s_apex) / 2 by up to 7 %
             assert got >= 0.93 * v.max()

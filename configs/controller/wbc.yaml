@@ -44,4 +44,11 @@ apex_window: [0.35, 0.65]  # normalized time of the swing apex: the window's sta
                          # its hip, or a front foot high behind it, turned the HFE into its stop
                          # (8 of 10 paper_stones seeds); 0.3/0.7 lifted so fast that a flat-ground
                          # trial demanded 182 N m of a stance HFE
+swing_clearance: 0.03    # [m] a swing's sole passes this high over an obstacle on its path (ground
+                         #   above its lift-off while rising, above its touch-down while coming down):
+                         #   the apex moves within apex_window and rises as needed (planning/horizon.py
+                         #   swing_shape; our choice: a front foot 9 cm before a 14 cm riser met its
+                         #   edge at 12 cm with the late apex)
+swing_apex_extra: 0.15   # [m] ...by at most this much above step_height over the path's highest
+                         #   ground (our choice)
 reflex_lift: 0.05        # [m] step reflex: a foot hitting something mid-swing retries this much higher (our choice)

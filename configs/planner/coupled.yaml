@@ -34,6 +34,9 @@ foothold_search_step: 0.02  # [m] grid of the initial foothold search over the c
 swing_speed_max: 1.8     # [m/s] peak foot speed of a swing as control/swing.py executes it (our
                          # choice: a 1.9 m/s swing drove a KFE to 13 rad/s, past HyQ's 12 rad/s; the
                          # nominal 0.36 m step of 0.45 s peaks at 1.5 m/s)
+leg_clearance: 0.02      # [m] the shank, knee and thigh kept this far above the terrain, on top of
+                         # their capsules' radii (the 'clearance' term; our choice: the foot's
+                         # landing error, 0.6-1.7 cm in sweeps, moves the leg with it)
 pendulum_length: [0.48, 0.64]  # [m] bounds on |x - p| (preview-model consistency; our choice)
 terrain_threshold: 0.8   # cost-map value above which the quadratic penalty applies (authors)
 terrain_gain: 4.0        # gain of that quadratic penalty (not published; our choice)
@@ -60,6 +63,14 @@ weights:                 # ICRA 2017's weights are not published: our choice unl
                          # from its hip, at either end of a phase (ours)
   swing_speed: 10000.0   # soft constraint, per m/s over swing_speed_max (ours): a long step needs a
                          # long swing (the joints' speed limit)
+  clearance: 10000.0     # soft constraint, per metre a leg (shank, knee, thigh) dips below
+                         # leg_clearance above the terrain, at either end of a phase on the ground
+                         # and along each swing (ours): a hind knee points forward, and a hind foot
+                         # planned just before a riser put its shank across the edge
+  next_swing: 10000.0    # soft constraint, per metre of HFE excess plus leg dip along each planned
+                         # foothold's next swing, one stride on at the commanded speed (ours): a
+                         # front foot planned 8 cm before a 14 cm riser could not lift over it with
+                         # its HFE in range, a swing beyond the horizon that planned it
   capture: 1000.0        # ours: terminal DCM inside the final support polygon
   box: 10.0              # ours: per scaled unit a CMA-ES sample lies outside its [0, 10] box
 cma:                     # paper: population 450-1850, sigma0 0.5-0.85, no cap (minutes per plan,

@@ -32,6 +32,7 @@ foothold_search_step: 0.02  # [m] grid of the foothold search (W15's 4 x 4 cm vo
 swing_speed_max: 1.8     # [m/s] peak foot speed of a swing as control/swing.py executes it (our
                          # choice: a 1.9 m/s swing drove a KFE to 13 rad/s, past HyQ's 12 rad/s; the
                          # nominal 0.36 m step of 0.45 s peaks at 1.5 m/s)
+leg_clearance: 0.0       # [m] unused: the 'clearance' weight is 0
 pendulum_length: [0.48, 0.64]  # [m] unused (weight 0)
 terrain_threshold: 0.8   # cost-map value above which the quadratic penalty applies (authors)
 terrain_gain: 4.0        # gain of that quadratic penalty (as the coupled planner)
@@ -51,6 +52,8 @@ weights:                 # the CoM stage's objective
   pendulum: 0.0          # the coupled planner's preview-model term: not W15's
   region: 0.0            # footholds are fixed
   reach: 0.0             # the coupled planner's kinematic term: not W15's
+  clearance: 0.0         # the coupled planner's leg-terrain term: not W15's
+  next_swing: 0.0        # the coupled planner's look-ahead: not W15's
   swing_speed: 0.0       # footholds and timing are fixed before the CoM stage: a constant
   capture: 1000.0        # terminal DCM inside the final support polygon (W15 planned to rest at
                          # the goal; our receding horizon ends where it could stop)

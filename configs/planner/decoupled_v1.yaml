@@ -28,6 +28,7 @@ foothold_search_step: 0.02  # [m] grid of the initial foothold search over the c
 swing_speed_max: 1.8     # [m/s] peak foot speed of a swing as control/swing.py executes it (our
                          # choice: a 1.9 m/s swing drove a KFE to 13 rad/s, past HyQ's 12 rad/s; the
                          # nominal 0.36 m step of 0.45 s peaks at 1.5 m/s)
+leg_clearance: 0.0       # [m] unused: the 'clearance' weight is 0
 pendulum_length: [0.48, 0.64]  # [m] bounds on |x - p| (preview-model consistency; our choice)
 terrain_threshold: 0.8   # cost-map value above which the quadratic penalty applies (authors)
 terrain_gain: 4.0        # gain of that quadratic penalty (not published; our choice)
@@ -49,6 +50,8 @@ weights:                 # ICRA 2017's weights are not published: our choice unl
   pendulum: 10000.0      # soft constraint, per metre of violation (authors' 10 000)
   region: 0.0            # footholds are fixed
   reach: 0.0             # the coupled planner's kinematic term (not in the first baseline)
+  clearance: 0.0         # the coupled planner's leg-terrain term (not in the first baseline)
+  next_swing: 0.0        # the coupled planner's look-ahead (not in the first baseline)
   swing_speed: 0.0       # footholds and timing are fixed before the CoM stage: a constant
   capture: 1000.0        # ours: terminal DCM inside the final support polygon
   box: 10.0              # ours: per scaled unit a CMA-ES sample lies outside its [0, 10] box

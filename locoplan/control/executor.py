@@ -19,7 +19,7 @@ from locoplan.control.attitude import (
 from locoplan.control.swing import quintic, swing_reference
 from locoplan.control.wbc import Reference
 from locoplan.planning import support
-from locoplan.planning.horizon import apex_time, apex_window, hfe_angle
+from locoplan.planning.horizon import CCW, SwingShape, hfe_angle, swing_shape
 from locoplan.planning.plan import Phase
 
 
@@ -54,7 +54,9 @@ class PhaseExecutor:
         self.shift_to: NDArray | None = None  # standing phase: CoM target [m] (quasi-static)
         self.apex = 0.0
         self.s_apex = 0.5  # normalized time of the swing's apex
-        self.apex_window = apex_window(ccfg)  # (lo, hi) of the apex time (horizon.apex_time)
+        # how a swing clears the ground (the planner models the same: horizon.swing_shape)
+        self.shape = SwingShape.from_config(
+            ccfg, np.array([robot.knee_sign[leg] for leg in CCW]), robot.foot_radius)
         self.touched_at: float | None = None  # early touch-down time of the swing foot [s]
         # Late touch-down: past the phase end a swing foot keeps reaching down this far [m]
         # over this long [s]; step reflex: a foot that hits something early in its swing lifts
@@ -124,8 +126,7 @@ class PhaseExecutor:
             end_pts[leg] = np.asarray(phase.foothold, float)
             com_end = phase.end()[0]
             self.z1 = support_height(end_pts, com_end)
-            self.apex = self.swing_apex(self.liftoff, self.target)
-            self.s_apex = self.apex_timing(leg)
+            self.apex, self.s_apex = self.swing_apex(leg, self.liftoff, self.target)
             self.touched_at = None
             self.airborne = False  # the swing foot has left the ground
             self._swing_t0, self._swing_T = phase.t_start, phase.duration
@@ -139,19 +140,15 @@ class PhaseExecutor:
             phase.t_start, phase.duration, th0, w0, target, self.acc_max
         )
 
-    def swing_apex(self, p0: NDArray, p1: NDArray, samples: int = 24) -> float:
-        """Apex height [m] of the foot centre: the step height above the highest ground along
-        the straight path between lift-off and touch-down (so the swing clears edges between)."""
-        s = np.linspace(0.0, 1.0, samples)
-        xs = p0[0] + (p1[0] - p0[0]) * s
-        ys = p0[1] + (p1[1] - p0[1]) * s
-        ground = float(np.max(self.hm.height(xs, ys))) + self.r
-        return max(ground, p0[2], p1[2]) + self.gait.step_height
-
-    def apex_timing(self, leg: str) -> float:
-        """When the swing reaches its apex (normalized time): horizon.apex_time, which the
-        planner's swing terms model."""
-        return apex_time(self.robot.knee_sign[leg], self.apex_window)
+    def swing_apex(self, leg: str, p0: NDArray, p1: NDArray) -> tuple[float, float]:
+        """Apex height [m] of the foot centre and its normalized time for a swing between the
+        foot centres p0 and p1 (horizon.swing_shape: step_height over the highest ground on the
+        path, moved and raised where that would not clear an obstacle on it)."""
+        lift = np.array([p0[0], p0[1], p0[2] - self.r])
+        land = np.array([p1[0], p1[1], p1[2] - self.r])
+        apex, s_apex = swing_shape(lift, land, self.hm.height, self.gait.step_height,
+                                   self.shape.apex_s[CCW.index(leg)], self.shape)
+        return float(apex) + self.r, float(s_apex)
 
     def step_reflex(self, t: float, centre: NDArray) -> None:
         """The swing foot hit something early: restart the swing from where it is, higher,
@@ -159,10 +156,10 @@ class PhaseExecutor:
         self.reflexes += 1
         self.airborne = False
         self.liftoff = np.asarray(centre, float).copy()
-        self.apex = max(self.apex, self.liftoff[2] + self.gait.step_height) + self.reflex_lift
+        apex, self.s_apex = self.swing_apex(self.phase.swing_leg, self.liftoff, self.target)
+        self.apex = max(self.apex, apex) + self.reflex_lift
         left = self.phase.t_end - t
         self._swing_t0, self._swing_T = t, max(left, self.phase.duration / 3)
-        self.s_apex = self.apex_timing(self.phase.swing_leg)
 
     def early_touchdown(self, t: float, centre: NDArray) -> None:
         """The swing foot touched the ground before the phase end: it becomes a stance foot."""

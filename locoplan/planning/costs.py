@@ -126,6 +126,21 @@ def reach(distance: NDArray, reach_max: float, hfe_excess: NDArray,
             + hfe_excess.reshape(P, -1).sum(axis=1) + swing_hfe.sum(axis=1))
 
 
+def clearance(stance: NDArray, swing: NDArray) -> NDArray:
+    """Soft constraint (ours): how deep [m] the legs dip into the terrain, summed (P,): the
+    legs on the ground at both ends of each phase (P, H, 2, 4) and each swing leg's deepest dip
+    along its path (P, S) (horizon.leg_clearance: shank, knee and thigh, not only the foot)."""
+    return stance.reshape(len(stance), -1).sum(axis=1) + swing.sum(axis=1)
+
+
+def next_swing(excess: NDArray) -> NDArray:
+    """Soft constraint (ours): summed (P, S) -> (P,) deepest HFE excess plus deepest leg dip
+    [m] of each planned foothold's next swing, one stride on at the commanded speed (horizon:
+    a foothold the leg could not lift out of, e.g. a front foot just before a riser, with its
+    HFE at the stop)."""
+    return excess.sum(axis=1)
+
+
 def swing_speed(speed: NDArray, v_max: float) -> NDArray:
     """Soft constraint (ours): summed excess [m/s] (P, S) -> (P,) of each swing's peak foot
     speed over v_max: a long step needs a long swing, or the joints pass their speed limit."""
@@ -142,12 +157,15 @@ HOLE_SEARCH_PENALTY = 1e3
 
 
 def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float], step: float,
-                 threshold: float = 0.8, gain: float = 1.0, pull: float = 0.1) -> NDArray:
+                 threshold: float = 0.8, gain: float = 1.0, pull: float = 0.1,
+                 extra=None) -> NDArray:
     """Grid search of the foothold region: the offsets (S, 2) [m] that minimize the terrain term
     (cost map plus the penalty above threshold, holes at 1) around S nominal footholds (S, 2)
     [m], plus pull * (|offset| / half-size)^2 to prefer the nominal foothold among equals.
 
-    size: (x, y) full size [m] of the region; step [m]: grid spacing.
+    size: (x, y) full size [m] of the region; step [m]: grid spacing; extra(k, X, Y): an
+    optional further score (G,) of the cells X, Y (G,) [m] of nominal foothold k, in the terrain
+    term's units (the coupled planner's kinematic look-ahead).
     """
     hx, hy = size[0] / 2, size[1] / 2
     nx, ny = int(np.floor(hx / step + 1e-9)), int(np.floor(hy / step + 1e-9))
@@ -160,5 +178,8 @@ def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float]
     score = (terrain_each(costmap.cost(X, Y), hole, threshold, gain)
              + HOLE_SEARCH_PENALTY * hole
              + pull * ((ox / hx) ** 2 + (oy / hy) ** 2)[None, :])
+    if extra is not None:
+        for k in range(len(nominal)):
+            score[k] += extra(k, X[k], Y[k])
     best = np.argmin(score, axis=1)
     return np.stack([ox[best], oy[best]], axis=1)

@@ -21,8 +21,8 @@ from locoplan.planning.gait import Gait
 from locoplan.planning.horizon import (
     CCW,
     HorizonModel,
+    SwingShape,
     Trajectory,
-    apex_window,
     neutral_lead,
     rot2,
 )
@@ -78,6 +78,10 @@ class CoupledPlanner:
         self.margin = float(pc.stability_margin)
         self.boxes = Boxes.from_config(pc.bounds)
         self.weights = {k: float(v) for k, v in pc.weights.items()}
+        unknown = sorted(set(self.weights) - set(kernel.TERMS))
+        if unknown:
+            raise ConfigError(f"planner.weights.{unknown[0]}",
+                              f"expected a cost term, one of {', '.join(kernel.TERMS)}")
         self.pendulum = (float(pc.pendulum_length[0]), float(pc.pendulum_length[1]))
         self.terrain_threshold = float(pc.terrain_threshold)
         self.terrain_gain = float(pc.terrain_gain)
@@ -99,7 +103,11 @@ class CoupledPlanner:
         self.model = HorizonModel(robot, heightmap, gait, rule, bool(pc.lateral_from_path),
                                   int(pc.stability_samples), self.boxes.foothold,
                                   (float(pc.energy_axes[0]), float(pc.energy_axes[1])),
-                                  apex_window(cfg.controller))
+                                  SwingShape.from_config(
+                                      cfg.controller,
+                                      np.array([robot.knee_sign[leg] for leg in CCW]),
+                                      robot.foot_radius),
+                                  float(pc.leg_clearance), float(cfg.controller.attitude_follow))
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
 
@@ -132,6 +140,11 @@ class CoupledPlanner:
             "reach": costs.reach(traj.reach, self.model.leg_reach, traj.hfe_excess,
                                  traj.swing_hfe),
             "swing_speed": costs.swing_speed(traj.swing_speed, self.swing_speed_max),
+            # not computed at weight 0 (the kernel skips it too: a third of its cost)
+            "clearance": (costs.clearance(traj.clearance, traj.swing_clearance)
+                          if self.weights.get("clearance", 0.0) else np.zeros(len(fh))),
+            "next_swing": (costs.next_swing(traj.next_swing)
+                           if self.weights.get("next_swing", 0.0) else np.zeros(len(fh))),
         }
 
     def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
@@ -147,7 +160,7 @@ class CoupledPlanner:
         nan2 = np.full((H, 2), np.nan)
         g = self.gait
         v_des = R[:, 0] * g.velocity
-        params = np.zeros(25)
+        params = np.zeros(36)
         params[:16] = [model.h_nom, g.velocity, v_des[0], v_des[1], self.terrain_threshold,
                        self.terrain_gain, self.margin, self.pendulum[0], self.pendulum[1],
                        g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes,
@@ -157,6 +170,14 @@ class CoupledPlanner:
         params[18] = model.hfe_offset
         params[19], params[20] = model.thigh, model.shank
         params[21:25] = model.apex_s
+        params[25] = model.foot_radius
+        params[26], params[27] = model.radii["shank"], model.radii["thigh"]
+        params[28] = model.leg_margin
+        sw = model.swing
+        params[29], params[30] = sw.clearance, sw.extra
+        params[31] = len(sw.options)
+        params[32:32 + len(sw.options)] = sw.options
+        params[35] = model.follow
         hole = np.nan if hm.hole_below is None else float(hm.hole_below)
         i64 = np.int64
         return kernel.KernelProblem(
@@ -228,17 +249,55 @@ class CoupledPlanner:
 
     def foothold_guess(self, layout: Layout, state: PlanState) -> NDArray:
         """df (H, 2) [m]: per swing, the best cell of the foothold region around the nominal
-        foothold on the cost map (zero for stance phases)."""
+        foothold on the cost map (zero for stance phases), the cells scored also by the
+        kinematic terms the cost map cannot see, in the terrain term's units: the leg's dip
+        into the terrain there and its next swing (horizon.HorizonModel.foothold_checks; a
+        CMA-ES step of ~2 cm cannot carry a foothold from just before a riser onto its step),
+        along the straight nominal CoM path."""
         seq = self.nominal_feet(layout, state)
         sw = [j for j, leg in enumerate(layout.swing_leg) if leg is not None]
         df = np.zeros((layout.horizon, 2))
-        if not sw or self.weights.get("terrain", 0.0) <= 0:
+        w_terrain = self.weights.get("terrain", 0.0)
+        if not sw or w_terrain <= 0:
             return df
         nom = np.array([seq[j + 1][layout.swing_leg[j]][:2] for j in sw])
+        g, R = self.gait, rot2(state.yaw)
+        t_end = np.cumsum(layout.nominal[layout.t_idx])
+        coms = np.asarray(state.com, float) + np.outer(t_end, R[:, 0] * g.velocity)
+        coms -= np.outer((coms - [0.0, state.lateral_ref]) @ R[:, 1], R[:, 1])
+        feet = np.array([[seq[j][lg] for lg in CCW] for j in range(layout.horizon)])
+        T = layout.nominal[layout.t_idx]
         off = costs.best_offsets(self.cm, self.hm, nom, self.boxes.foothold, self.search_step,
-                                 self.terrain_threshold, self.terrain_gain)
+                                 self.terrain_threshold, self.terrain_gain,
+                                 extra=self._kinematic_score(layout, sw, coms, feet, T, R))
         df[sw] = off @ rot2(state.yaw)  # world -> horizontal frame
         return df
+
+    def _kinematic_score(self, layout: Layout, sw: list[int], coms: NDArray, feet: NDArray,
+                         T: NDArray, R: NDArray):
+        """The foothold searches' extra score (costs.best_offsets ``extra``), or None: the
+        swing leg of phase sw[k] landing on each cell with the CoM at coms[sw[k]] (2,), the other
+        feet as in feet[sw[k]] (4, 3) (CCW), phase durations T (H,): its dip into the terrain
+        there and its next swing (horizon.HorizonModel.foothold_checks), weighted as the
+        'clearance' and 'next_swing' terms, in the terrain term's units. A CMA-ES step of ~2 cm
+        cannot carry a foothold from just before a riser onto its step: the search must."""
+        w_terrain = self.weights.get("terrain", 0.0)
+        if w_terrain <= 0:
+            return None
+        w_dip = self.weights.get("clearance", 0.0) / w_terrain
+        w_next = self.weights.get("next_swing", 0.0) / w_terrain
+        if w_dip <= 0 and w_next <= 0:
+            return None
+        mean_cycle = float(np.mean(T)) * self.gait.n_phases
+
+        def score(k: int, X: NDArray, Y: NDArray) -> NDArray:
+            j = sw[k]
+            cells = np.column_stack([X, Y, self.hm.height(X, Y)])
+            dip, nxt = self.model.foothold_checks(CCW.index(layout.swing_leg[j]), cells,
+                                                  coms[j], feet[j], float(T[j]),
+                                                  mean_cycle - float(T[j]), R)
+            return w_dip * dip + w_next * nxt
+        return score
 
     def reference(self, layout: Layout, state: PlanState,
                   feet_seq: list[dict[str, NDArray]] | None = None) -> tuple[NDArray, NDArray]:
@@ -347,11 +406,14 @@ class CoupledPlanner:
         sw = np.flatnonzero(layout.df_idx[:, 0] >= 0)
         if len(sw) == 0:
             return pb
-        fh = self.simulate(pb.u0[None, :], pb, costs=False).footholds[0, :, :2]  # (S, 2) world
+        traj = self.simulate(pb.u0[None, :], pb, costs=False)
+        fh = traj.footholds[0, :, :2]  # (S, 2) world
         R = rot2(pb.state.yaw)
         rule = fh - pb.u0[layout.df_idx[sw]] @ R.T  # the guess's foothold rule points
         off = costs.best_offsets(self.cm, self.hm, rule, self.boxes.foothold,
-                                 self.search_step, self.terrain_threshold, self.terrain_gain)
+                                 self.search_step, self.terrain_threshold, self.terrain_gain,
+                                 extra=self._kinematic_score(layout, list(sw), traj.com_end[0],
+                                                             traj.feet[0], traj.T[0], R))
         u0 = pb.u0.copy()
         u0[layout.df_idx[sw]] = off @ R
         anchors = None

@@ -43,7 +43,11 @@ class Trajectory:
     phase's support plane); hfe_excess (P, H, 2, 4) [m]: the same legs' HFE angles outside
     their ranges (:func:`hfe_excess`); swing_hfe (P, S) [m]: the deepest such excess of each
     swing leg along its path (:func:`swing_points`); swing_speed (P, S) [m/s]:
-    the peak foot speed of each swing (:func:`swing_peak_speed`).
+    the peak foot speed of each swing (:func:`swing_peak_speed`); clearance (P, H, 2, 4) [m]:
+    how deep the legs on the ground dip into the terrain (:func:`leg_clearance`) at both ends
+    of each phase, as reach; swing_clearance (P, S) [m]: the deepest such dip of each swing leg
+    along its path; next_swing (P, S) [m]: the deepest HFE excess plus the deepest dip of each
+    swing leg's next swing, from its foothold one stride on at the commanded speed.
     """
 
     T: NDArray
@@ -67,6 +71,9 @@ class Trajectory:
     swing_speed: NDArray
     hfe_excess: NDArray
     swing_hfe: NDArray
+    clearance: NDArray
+    swing_clearance: NDArray
+    next_swing: NDArray
 
 
 def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:
@@ -89,6 +96,39 @@ def batch_plane(pts: NDArray) -> tuple[NDArray, NDArray]:
     sxz, syz = (x * z).sum(1), (y * z).sum(1)
     det = sxx * syy - sxy * sxy + 1e-12
     return (syy * sxz - sxy * syz) / det, (sxx * syz - sxy * sxz) / det
+
+
+def stance_frame(feet: NDArray, com: NDArray, heading: NDArray, follow: float
+                 ) -> tuple[NDArray, NDArray]:
+    """Ground height (...) [m] under the CoM com (..., 2) and trunk pitch (...) [rad, nose up
+    positive] the executor (control/executor.py) gives the trunk over the plane fitted through
+    the four contact points feet (..., 4, 3): the plane's height at the CoM (the CoM
+    height is robot.com_height above it) and follow x its slope along the heading."""
+    c = feet.mean(axis=-2)
+    d = feet - c[..., None, :]
+    x, y, z = d[..., 0], d[..., 1], d[..., 2]
+    sxx, syy, sxy = (x * x).sum(-1), (y * y).sum(-1), (x * y).sum(-1)
+    sxz, syz = (x * z).sum(-1), (y * z).sum(-1)
+    det = sxx * syy - sxy * sxy + 1e-12
+    a, b = (syy * sxz - sxy * syz) / det, (sxx * syz - sxy * sxz) / det
+    ground = c[..., 2] + a * (com[..., 0] - c[..., 0]) + b * (com[..., 1] - c[..., 1])
+    return ground, follow * np.arctan(a * heading[0] + b * heading[1])
+
+
+def trunk_relative(foot: NDArray, com: NDArray, ground: NDArray, pitch: NDArray, hip: NDArray,
+                   h_com: float, R: NDArray) -> tuple[NDArray, NDArray]:
+    """Foot centres foot (..., 3) [m] relative to their hip in the trunk's frame: (along,
+    across) (..., 2) and up (...) [m], the trunk's CoM at com (..., 2), h_com above ground (...),
+    pitched by pitch (...) [rad, nose up]; hip (3,): the hip's (along, across) from the CoM and
+    its height above the ground less the foot radius, standing level (HorizonModel.hips_rel)."""
+    ca, sp = np.cos(pitch), np.sin(pitch)
+    hz = hip[2] - h_com
+    along = hip[0] * ca - hz * sp
+    d = foot[..., :2] - com
+    du = d @ R[:, 0] - along
+    dw = d @ R[:, 1] - hip[1]
+    dz = foot[..., 2] - (ground + h_com + hip[0] * sp + hz * ca)
+    return np.stack([du * ca + dz * sp, dw], axis=-1), dz * ca - du * sp
 
 
 def phase_end(x0: NDArray, v0: NDArray, p0: NDArray, dp: NDArray, T: NDArray, w: NDArray
@@ -134,12 +174,14 @@ def apex_window(ccfg) -> tuple[float, float] | None:
     return None if aw is None else (float(aw[0]), float(aw[1]))
 
 
-def _z_profile(up: NDArray, down: NDArray, s_apex: float):
-    """Height above the lift-off (..., S) and its derivative in s of the executed swing."""
+def _z_profile(up: NDArray, down: NDArray, s_apex):
+    """Height above the lift-off (..., S) and its derivative in s of the executed swing; s_apex
+    a scalar or (...)."""
     s = SWING_SAMPLES
-    first = s < s_apex
-    k = np.where(first, 1.0 / s_apex, 1.0 / (1.0 - s_apex))
-    q = np.where(first, s * k, (s - s_apex) * k)
+    sa = np.asarray(s_apex, float)[..., None]
+    first = s < sa
+    k = np.where(first, 1.0 / sa, 1.0 / (1.0 - sa))
+    q = np.where(first, s * k, (s - sa) * k)
     b = q**3 * (10 - 15 * q + 6 * q * q)
     up, down = up[..., None], down[..., None]
     z = np.where(first, up * b, up - down * b)
@@ -147,13 +189,95 @@ def _z_profile(up: NDArray, down: NDArray, s_apex: float):
     return z, dz
 
 
-def swing_peak_speed(lift: NDArray, land: NDArray, T: NDArray, step_height: float,
-                     s_apex: float = 0.5) -> NDArray:
+_BLEND = SWING_SAMPLES**3 * (10 - 15 * SWING_SAMPLES + 6 * SWING_SAMPLES**2)
+OBSTACLE_STEP = 0.005
+"""[m] ground this far above a swing's lift-off (while rising) or touch-down (while coming
+down) is an obstacle the foot must clear by SwingShape.clearance (our choice)."""
+
+
+@dataclass(frozen=True)
+class SwingShape:
+    """How the executed swing (control/swing.py) clears the ground, shared by the executor and
+    the planner's model of it.
+
+    apex_s: (4,) each CCW leg's default apex time (:func:`apex_time`); options: the apex times
+    a swing may move to when the default cannot clear an obstacle (the window's ends and
+    middle); clearance [m]: the foot's sole over an obstacle; extra [m]: the most the apex may
+    rise above its default (step_height over the highest ground on the path); radius [m]: the
+    foot's (the path's ground is sampled at its front, centre and back)."""
+
+    apex_s: NDArray
+    options: tuple[float, ...]
+    clearance: float
+    extra: float
+    radius: float
+
+    @staticmethod
+    def from_config(ccfg, knee_sign: NDArray, foot_radius: float) -> SwingShape:
+        window = apex_window(ccfg)
+        options = (0.5,) if window is None else (window[0], 0.5 * (window[0] + window[1]),
+                                                 window[1])
+        return SwingShape(np.array([apex_time(sg, window) for sg in knee_sign]), options,
+                          float(ccfg.swing_clearance), float(ccfg.swing_apex_extra),
+                          float(foot_radius))
+
+
+def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearance: float
+                   ) -> NDArray:
+    """Lowest apex (...) [m] with which a swing of apex time sa keeps its sole clearance above
+    every obstacle among the path's interior ground samples inner (..., S - 2) (-inf: none)."""
+    si = SWING_SAMPLES[1:-1]
+    first = si < sa
+    q = np.where(first, _quintic_blend(np.minimum(si / sa, 1.0)),
+                 _quintic_blend(np.clip((si - sa) / (1.0 - sa), 0.0, 1.0)))
+    zref = np.where(first, z0[..., None], z1[..., None])
+    need = inner + clearance
+    req = np.where(first, zref + (need - zref) / np.maximum(q, 1e-9),
+                   (need - zref * q) / np.maximum(1.0 - q, 1e-9))
+    return np.where(inner > zref + OBSTACLE_STEP, req, -np.inf).max(axis=-1)
+
+
+def _quintic_blend(q: NDArray) -> NDArray:
+    return q**3 * (10 - 15 * q + 6 * q * q)
+
+
+def swing_shape(lift: NDArray, land: NDArray, height, step_height: float, s_default: float,
+                shape: SwingShape) -> tuple[NDArray, NDArray]:
+    """Apex height (...) [m] and apex time (...) of the executed swing between the contact
+    points lift and land (..., 3) [m] on the terrain height(x, y): the apex step_height above the
+    highest of the ends and the ground along the path, at s_default; where that would not clear
+    an obstacle on the path (ground above the lift-off while rising, above the touch-down
+    while coming down) by shape.clearance, the apex time among shape.options that needs the
+    lowest apex, and the apex raised to what it needs, by at most shape.extra. A foot just
+    before a riser must be over its edge before it gets there: a late apex (a front leg's)
+    reaches the edge at half height."""
+    d = land[..., :2] - lift[..., :2]
+    n = d / np.maximum(np.sqrt((d * d).sum(-1, keepdims=True)), 1e-9)
+    xy = lift[..., None, :2] + d[..., None, :] * _BLEND[:, None]
+    g = height(xy[..., 0], xy[..., 1])
+    for o in (-shape.radius, shape.radius):
+        g = np.maximum(g, height(xy[..., 0] + o * n[..., None, 0], xy[..., 1] + o * n[..., None, 1]))
+    inner = g[..., 1:-1]
+    z0, z1 = lift[..., 2], land[..., 2]
+    apex0 = np.maximum(np.maximum(z0, z1), inner.max(axis=-1)) + step_height
+    req = _required_apex(inner, z0, z1, s_default, shape.clearance)
+    best_s = np.full(np.shape(z0), float(s_default))
+    best = req
+    for sa in shape.options:
+        r = _required_apex(inner, z0, z1, sa, shape.clearance)
+        better = r < best - 1e-12
+        best_s, best = np.where(better, sa, best_s), np.where(better, r, best)
+    ok = req <= apex0
+    apex = np.where(ok, apex0, np.minimum(np.maximum(best, apex0), apex0 + shape.extra))
+    return apex, np.where(ok, float(s_default), best_s)
+
+
+def swing_peak_speed(lift: NDArray, land: NDArray, T: NDArray, apex: NDArray,
+                     s_apex=0.5) -> NDArray:
     """Peak foot speed [m/s] of the executed swing (control/swing.py) from lift (..., 3) to land
-    (..., 3) [m] in T (...) [s]: x/y one quintic over T, z a quintic up to the apex (step_height
-    above the higher end; the ground between is not looked at here) until s_apex x T and one
-    down after; the speed is sampled at SWING_SAMPLES."""
-    apex = np.maximum(lift[..., 2], land[..., 2]) + step_height
+    (..., 3) [m] in T (...) [s]: x/y one quintic over T, z a quintic up to the apex (...) [m]
+    (:func:`swing_shape`) until s_apex (scalar or (...)) x T and one down after; the speed is
+    sampled at SWING_SAMPLES."""
     up, down = apex - lift[..., 2], apex - land[..., 2]
     dxy = np.sqrt(((land[..., :2] - lift[..., :2]) ** 2).sum(-1))
     _, vz = _z_profile(up, down, s_apex)
@@ -161,15 +285,12 @@ def swing_peak_speed(lift: NDArray, land: NDArray, T: NDArray, step_height: floa
     return np.sqrt(vh * vh + vz * vz).max(axis=-1) / T
 
 
-def swing_points(lift: NDArray, land: NDArray, step_height: float, s_apex: float) -> NDArray:
-    """The executed swing's foot centres (..., S, 3) [m] at SWING_SAMPLES (see
+def swing_points(lift: NDArray, land: NDArray, apex: NDArray, s_apex) -> NDArray:
+    """The executed swing's contact points (..., S, 3) [m] at SWING_SAMPLES (see
     :func:`swing_peak_speed`)."""
-    apex = np.maximum(lift[..., 2], land[..., 2]) + step_height
     up, down = apex - lift[..., 2], apex - land[..., 2]
     z, _ = _z_profile(up, down, s_apex)
-    s = SWING_SAMPLES
-    b = s**3 * (10 - 15 * s + 6 * s * s)
-    xy = lift[..., None, :2] + (land - lift)[..., None, :2] * b[:, None]
+    xy = lift[..., None, :2] + (land - lift)[..., None, :2] * _BLEND[:, None]
     return np.concatenate([xy, (lift[..., 2:3] + z)[..., None]], axis=-1)
 
 
@@ -206,6 +327,46 @@ def hfe_excess(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float, thigh: float,
     return thigh * (np.maximum(lo - theta, 0.0) + np.maximum(theta - hi, 0.0))
 
 
+LEG_SAMPLES = ((1.0 / 3.0, "shank"), (2.0 / 3.0, "shank"), (1.0, "thigh"), (1.5, "thigh"))
+"""Points of a leg that :func:`leg_clearance` holds above the terrain: (position along the
+foot -> knee -> HFE line, 0 the foot centre, 1 the knee, 2 the HFE; the capsule whose radius
+applies). The knee takes the thigh's (larger) radius."""
+
+
+def leg_clearance(rel_xy: NDArray, rel_z: NDArray, foot: NDArray, heading: NDArray,
+                  pitch: NDArray, height, hfe_offset: float, thigh: float, shank: float,
+                  sign: NDArray | float, radii: dict[str, float], margin: float) -> NDArray:
+    """How deep [m] (...) the leg's :data:`LEG_SAMPLES` dip below their capsule's radius plus
+    margin above the terrain, summed, for legs placed as in :func:`leg_stretch` with their foot
+    centres at foot (..., 3) (world) [m] (rel_xy, rel_z in the trunk's frame,
+    :func:`trunk_relative`); heading (2,) the trunk's heading; pitch (...) [rad] its nose-up
+    pitch; height(x, y) the terrain [m]. The knee from the planar inverse kinematics of
+    :func:`hfe_angle`; the leg's plane is the trunk's sagittal plane, tilted only by the HAA
+    (its vertical share -rel_z / |(rel_y, rel_z)|). A hind knee points forward: a hind foot planned just before a
+    riser puts its shank across the edge; a front foot just past a riser going down, the
+    same."""
+    u, w = rel_xy[..., 0], rel_xy[..., 1]
+    rho = np.sqrt(w * w + rel_z**2)
+    r = np.maximum(rho - hfe_offset, 0.0)
+    th = hfe_angle(rel_xy, rel_z, hfe_offset, thigh, shank, sign)
+    uk, rk = -thigh * np.sin(th), thigh * np.cos(th)
+    cz = -rel_z / np.maximum(rho, 1e-9)
+    ca, sp = np.cos(pitch), np.sin(pitch)
+    out = np.zeros(np.shape(u))
+    for pos, part in LEG_SAMPLES:
+        if pos <= 1.0:
+            up, rp = u + (uk - u) * pos, r + (rk - r) * pos
+        else:
+            up, rp = uk * (2.0 - pos), rk * (2.0 - pos)
+        du, dz = up - u, (r - rp) * cz  # from the foot, trunk frame
+        along = du * ca - dz * sp
+        px = foot[..., 0] + along * heading[0]
+        py = foot[..., 1] + along * heading[1]
+        pz = foot[..., 2] + du * sp + dz * ca
+        out += np.maximum(height(px, py) + radii[part] + margin - pz, 0.0)
+    return out
+
+
 def neutral_lead(speed: NDArray, stance_time: NDArray) -> NDArray:
     """Foothold lead [m] ahead of the hip at touch-down so that the hip passes over the foot
     halfway through its stance (Raibert's neutral point): speed [m/s] of the CoM along the
@@ -232,7 +393,8 @@ class HorizonModel:
                  lateral_from_path: bool, samples: int,
                  region: tuple[float, float] = (0.34, 0.28),
                  energy_axes: tuple[float, float] = (1.0, 1.0),
-                 apex_window: tuple[float, float] | None = None) -> None:
+                 swing: SwingShape | None = None,
+                 leg_clearance: float = 0.0, attitude_follow: float = 0.0) -> None:
         self.hm = heightmap
         self.energy_axes = np.array(energy_axes, float)
         self.half_region = np.array(region, float) / 2
@@ -248,7 +410,13 @@ class HorizonModel:
         self.hfe_lo = np.array([robot.hfe_range[leg][0] for leg in CCW])
         self.hfe_hi = np.array([robot.hfe_range[leg][1] for leg in CCW])
         self.knee_sign = np.array([robot.knee_sign[leg] for leg in CCW])
-        self.apex_s = np.array([apex_time(sg, apex_window) for sg in self.knee_sign])
+        self.swing = swing if swing is not None else SwingShape(
+            np.full(4, 0.5), (0.5,), 0.0, 0.0, float(robot.foot_radius))
+        self.apex_s = self.swing.apex_s
+        self.foot_radius = float(robot.foot_radius)
+        self.radii = {"shank": float(robot.shank_radius), "thigh": float(robot.thigh_radius)}
+        self.leg_margin = float(leg_clearance)  # [m] on top of the capsules' radii
+        self.follow = float(attitude_follow)  # the trunk's pitch: this x the 4-foot plane's
         self.gait = gait
         self.h_nom = float(robot.com_height)
         self.rule_code = {"paper": 0, "neutral": 1, "command": 2}[foothold_rule]
@@ -266,6 +434,89 @@ class HorizonModel:
             e = [(sup[k], sup[(k + 1) % len(sup)]) for k in range(len(sup))]
             edges.append((e + e)[:4])
         self._edges = np.array(edges)  # (n_phases, 4, 2)
+
+    def _legs(self, foot: NDArray, com: NDArray, ground: NDArray, pitch: NDArray, i,
+              R: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        """(HFE excess, stretch, dip into the terrain) (...) [m] of leg(s) i (an index, or
+        slice(None) for all four on the last axis) with contact points foot (..., 3), the trunk
+        as in :func:`trunk_relative`."""
+        hips = self.hips_rel[i]
+        if hips.ndim == 1:
+            rel_xy, rel_z = trunk_relative(foot, com, ground, pitch, hips, self.h_nom, R)
+        else:
+            rel_xy, rel_z = (np.stack(v, axis=-1) for v in zip(*[
+                trunk_relative(foot[..., k, :], com, ground, pitch, hips[k], self.h_nom, R)
+                for k in range(len(hips))]))
+            rel_xy = np.moveaxis(rel_xy, -1, -2)
+            pitch = pitch[..., None]
+        ex = hfe_excess(rel_xy, rel_z, self.hfe_offset, self.thigh, self.shank, self.hfe_lo[i],
+                        self.hfe_hi[i], self.knee_sign[i])
+        dip = leg_clearance(rel_xy, rel_z, foot + np.array([0.0, 0.0, self.foot_radius]),
+                            R[:, 0], pitch, self.hm.height, self.hfe_offset, self.thigh,
+                            self.shank, self.knee_sign[i], self.radii, self.leg_margin)
+        return ex, leg_stretch(rel_xy, rel_z, self.hfe_offset), dip
+
+    def _swing_checks(self, lift: NDArray, land: NDArray, apex: NDArray, s_apex: NDArray,
+                      c0: NDArray, c1: NDArray, frame0: tuple[NDArray, NDArray],
+                      frame1: tuple[NDArray, NDArray], i: int, R: NDArray
+                      ) -> tuple[NDArray, NDArray]:
+        """The deepest HFE excess (:func:`hfe_excess`) and the deepest dip into the terrain
+        (:func:`leg_clearance`), each (P,) [m], of leg i swinging from lift to land (P, 3)
+        (contact points) with apex (P,) at s_apex (P,), at SWING_CHECKS, its hip moving linearly
+        from CoM c0 to c1 (P, 2), the ground under the CoM and the trunk's pitch blending from
+        frame0 to frame1 (each (ground, pitch) (P,), :func:`stance_frame`) as the executor
+        blends them (the swing's x/y quintic)."""
+        pts = swing_points(lift, land, apex, s_apex)[:, SWING_CHECKS]  # (P, 7, 3)
+        sk = SWING_SAMPLES[SWING_CHECKS]
+        bk = _BLEND[SWING_CHECKS]
+        cs = c0[:, None, :] + (c1[:, None, :] - c0[:, None, :]) * sk[None, :, None]
+        gs = frame0[0][:, None] + (frame1[0] - frame0[0])[:, None] * bk
+        ps = frame0[1][:, None] + (frame1[1] - frame0[1])[:, None] * bk
+        ex, _, dip = self._legs(pts, cs, gs, ps, i, R)
+        return ex.max(axis=-1), dip.max(axis=-1)
+
+    def _next_swing(self, i: int, feet_end: NDArray, T: NDArray, stance_time: NDArray,
+                    com: NDArray, R: NDArray) -> NDArray:
+        """HFE excess plus dip (P,) [m] of leg i at its next lift-off and along its next swing
+        (Trajectory.next_swing): from its contact point in feet_end (P, 4, 3), after
+        stance_time (P,) [s] of stance at the commanded speed from the CoM com (P, 2), a swing
+        of T (P,) [s] one stride on."""
+        vc, heading = self.gait.velocity, R[:, 0]
+        here = feet_end[:, i]
+        lead_l = vc * stance_time
+        nxt = np.empty_like(here)
+        nxt[:, :2] = here[:, :2] + (lead_l + vc * T)[:, None] * heading
+        away = self.hm.is_hole(nxt[:, 0], nxt[:, 1]) | ~self.hm.contains(nxt[:, 0], nxt[:, 1])
+        nxt[:, 2] = np.where(away, here[:, 2], self.hm.height(nxt[:, 0], nxt[:, 1]))
+        apex, s_apex = swing_shape(here, nxt, self.hm.height, self.gait.step_height,
+                                   self.apex_s[i], self.swing)
+        c_lift = com + lead_l[:, None] * heading
+        c_land = c_lift + (vc * T)[:, None] * heading
+        after = feet_end.copy()
+        after[:, i] = nxt
+        lift = stance_frame(feet_end, c_lift, heading, self.follow)
+        h, d = self._swing_checks(here, nxt, apex, s_apex, c_lift, c_land, lift,
+                                  stance_frame(after, c_land, heading, self.follow), i, R)
+        # and the leg at its lift-off, the hip furthest past its foot (a hind shank over a
+        # riser's edge just ahead of the foot)
+        h0, _, d0 = self._legs(here, c_lift, *lift, i, R)
+        return h + d + h0 + d0
+
+    def foothold_checks(self, i: int, cells: NDArray, com: NDArray, feet: NDArray, T: float,
+                        stance_time: float, R: NDArray) -> tuple[NDArray, NDArray]:
+        """For the initial guess's foothold search: leg i landing on each of the contact points
+        cells (G, 3) [m] with the CoM at com (2,), the other feet as in feet (4, 3) (CCW),
+        after a swing of T [s] and then stance_time [s] in stance: its dip into the terrain
+        there (:func:`leg_clearance`) and its next swing's HFE excess plus dip (as
+        ``Trajectory.next_swing``), each (G,) [m]."""
+        G = len(cells)
+        fe = np.repeat(np.asarray(feet, float)[None], G, axis=0)
+        fe[:, i] = cells
+        c = np.broadcast_to(com, (G, 2))
+        ground, pitch = stance_frame(fe, c, R[:, 0], self.follow)
+        _, _, dip = self._legs(cells, c, ground, pitch, i, R)
+        nxt = self._next_swing(i, fe, np.full(G, T), np.full(G, stance_time), c, R)
+        return dip, nxt
 
     def phase_edges(self, layout: Layout) -> NDArray:
         """(H, 4, 2) support-polygon edges of the layout's phases, as CCW foot indices."""
@@ -310,6 +561,9 @@ class HorizonModel:
         hfe_out = np.zeros((P, H, 2, 4))
         swing_speed = np.zeros((P, H))
         swing_hfe = np.zeros((P, H))
+        clear = np.zeros((P, H, 2, 4))
+        swing_clear = np.zeros((P, H))
+        next_swing = np.zeros((P, H))
         if self.neutral:  # time each leg stays in stance after its touch-down (P, H) [s]
             stance_time = T.mean(axis=1, keepdims=True) * self.gait.n_phases - T
         for j, leg in enumerate(layout.swing_leg):
@@ -317,7 +571,6 @@ class HorizonModel:
             feet[:, j + 1] = fj
             sup = fj[:, self.support[leg]]
             a, b = batch_plane(sup)
-            plane_c = sup.mean(axis=1)  # (P, 3): a point of the support plane
             slope[:, j, 0], slope[:, j, 1] = a, b
             dx = x[:, j] - p[:, j]
             h = self.h_nom + a * dx[:, 0] + b * dx[:, 1]
@@ -353,31 +606,28 @@ class HorizonModel:
                 feet[:, j + 1, i, 2] = self.hm.height(xy[:, 0], xy[:, 1])
                 if not costs:
                     continue
+                apex, s_apex = swing_shape(feet[:, j, i], feet[:, j + 1, i], self.hm.height,
+                                           self.gait.step_height, self.apex_s[i], self.swing)
                 swing_speed[:, j] = swing_peak_speed(feet[:, j, i], feet[:, j + 1, i], T[:, j],
-                                                     self.gait.step_height, self.apex_s[i])
-                # the swing leg's HFE along its path, the hip moving linearly with the CoM
-                pts = swing_points(feet[:, j, i], feet[:, j + 1, i], self.gait.step_height,
-                                   self.apex_s[i])[:, SWING_CHECKS]  # (P, 7, 3)
-                sk = SWING_SAMPLES[None, SWING_CHECKS, None]
-                cs = x[:, j, None, :] + (x[:, j + 1, None, :] - x[:, j, None, :]) * sk
-                gs = (plane_c[:, None, 2] + a[:, None] * (cs[..., 0] - plane_c[:, None, 0])
-                      + b[:, None] * (cs[..., 1] - plane_c[:, None, 1]))
-                rel_xy = (pts[..., :2] - cs - self.hips_rel[i, :2] @ R.T) @ R
-                ex = hfe_excess(rel_xy, pts[..., 2] - gs - self.hips_rel[i, 2], self.hfe_offset,
-                                self.thigh, self.shank, self.hfe_lo[i], self.hfe_hi[i],
-                                self.knee_sign[i])
-                swing_hfe[:, j] = ex.max(axis=-1)
+                                                     apex, s_apex)
+                # the swing leg's HFE and its dip into the terrain along its path
+                frame0 = stance_frame(fj, x[:, j], heading, self.follow)
+                frame1 = stance_frame(feet[:, j + 1], xe, heading, self.follow)
+                swing_hfe[:, j], swing_clear[:, j] = self._swing_checks(
+                    feet[:, j, i], feet[:, j + 1, i], apex, s_apex, x[:, j], xe, frame0, frame1,
+                    i, R)
+                # ...and along its next swing, one stride on at the commanded speed, as far
+                # as the terrain there is known now (beyond the horizon: the foothold must
+                # let the leg get out of where it lands, e.g. not just before a riser)
+                next_swing[:, j] = self._next_swing(
+                    i, feet[:, j + 1], T[:, j], T.mean(axis=1) * self.gait.n_phases - T[:, j],
+                    xe, R)
             if not costs:
                 continue
             for end, (cj, fk) in enumerate(((x[:, j], fj), (x[:, j + 1], feet[:, j + 1]))):
-                ground = plane_c[:, 2] + a * (cj[:, 0] - plane_c[:, 0]) + b * (cj[:, 1] - plane_c[:, 1])
-                hxy = cj[:, None, :] + self.hips_rel[None, :, :2] @ R.T
-                hz = ground[:, None] + self.hips_rel[None, :, 2]
-                rel_xy, rel_z = (fk[..., :2] - hxy) @ R, fk[..., 2] - hz
-                reach[:, j, end] = leg_stretch(rel_xy, rel_z, self.hfe_offset)
-                hfe_out[:, j, end] = hfe_excess(rel_xy, rel_z, self.hfe_offset, self.thigh,
-                                                self.shank, self.hfe_lo, self.hfe_hi,
-                                                self.knee_sign)
+                ground, pitch = stance_frame(fk, cj, heading, self.follow)
+                ex, stretch, dip = self._legs(fk, cj, ground, pitch, slice(None), R)
+                reach[:, j, end], hfe_out[:, j, end], clear[:, j, end] = stretch, ex, dip
         # Everything below is batched over all phases at once.
         x0, p0 = x[:, :-1], p[:, :-1]
         h = self.h_nom + ((x0 - p0) * slope).sum(-1)
@@ -390,6 +640,7 @@ class HorizonModel:
                 travel=(x[:, 1:] - x[:, :1]) @ heading, footholds=fh, cop_margin=None,
                 pend_length=None, dcm_margin=None, feet=feet[:, :-1], region=region[:, swings],
                 reach=None, hfe_excess=None, swing_speed=None, swing_hfe=None,
+                clearance=None, swing_clearance=None, next_swing=None,
             )
         energy = cart_table.energy(x0, v[:, :-1], p0, dp, T, w, self.energy_axes)
         dxe = x[:, 1:] - p[:, 1:]
@@ -412,6 +663,8 @@ class HorizonModel:
             pend_length=pend, dcm_margin=dcm_margin, feet=feet[:, :-1],
             region=region[:, swings], reach=reach, hfe_excess=hfe_out,
             swing_speed=swing_speed[:, swings], swing_hfe=swing_hfe[:, swings],
+            clearance=clear, swing_clearance=swing_clear[:, swings],
+            next_swing=next_swing[:, swings],
         )
 
 

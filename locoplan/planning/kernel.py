@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 GRAVITY = 9.81  # [m/s^2], as planning/cart_table.py
 
 TERMS = ("step_duration", "step_length", "velocity", "energy", "terrain", "holes", "stability",
-         "pendulum", "capture", "region", "reach", "swing_speed", "box")
+         "pendulum", "capture", "region", "reach", "swing_speed", "box", "clearance", "next_swing")
 """Order of the terms in the kernel's (P, len(TERMS)) output."""
 
 
@@ -56,7 +56,7 @@ class KernelProblem:
     grid: NDArray        # (7,): x0, y0, res, x_max, y_max, hole_below (nan: none), unused
     hips: NDArray        # (4, 6) [m] hips relative to the CoM / the ground less the foot radius,
                          # then HFE lo, hi [rad] and knee sign (horizon.hfe_excess)
-    params: NDArray      # (19,) scalars, see _P_* below
+    params: NDArray      # (29,) scalars, see _P_* below
     weights: NDArray     # (len(TERMS),)
     flags: NDArray       # (5,) int64: use_xi, use_fixed, use_anchors, rule (0 paper, 1 neutral,
                          # 2 command), lateral_from_path
@@ -67,6 +67,10 @@ _P_HNOM, _P_VCMD, _P_VDX, _P_VDY, _P_THR, _P_GAIN, _P_MARGIN, _P_PMIN, _P_PMAX =
 _P_NPH, _P_LATREF, _P_HX, _P_HY, _P_EWX, _P_EWY, _P_VSW, _P_STEP = 9, 10, 11, 12, 13, 14, 15, 16
 _P_REACH, _P_HFE, _P_THIGH, _P_SHANK = 17, 18, 19, 20
 _P_APEX = 21  # 4 entries: each leg's apex time (horizon.apex_time), CCW
+_P_FOOTR, _P_RSHANK, _P_RTHIGH, _P_LEGM = 25, 26, 27, 28
+_P_SWCLEAR, _P_SWEXTRA, _P_NOPT, _P_OPT = 29, 30, 31, 32  # horizon.SwingShape; 3 option slots
+_P_FOLLOW = 35  # controller.attitude_follow (horizon.stance_frame)
+OBSTACLE_STEP = 0.005  # [m] as horizon.OBSTACLE_STEP
 _NS = 17  # swing speed samples, as horizon.SWING_SAMPLES
 
 
@@ -81,23 +85,191 @@ def _hfe_out(u, r, d, l1, l2, lo, hi, sign):
 
 
 @njit(cache=True, inline="always")
-def _reach_excess(feet, hips, R, cx, cy, mx, my, mz, sa, sb, reach_max, hfe, l1, l2):
+def _frame(feet, cx, cy, hdx, hdy, follow):
+    """horizon.stance_frame: (ground under (cx, cy) [m], nose-up pitch [rad]) of the plane
+    through the four contact points feet (4, 3)."""
+    mx = (feet[0, 0] + feet[1, 0] + feet[2, 0] + feet[3, 0]) / 4.0
+    my = (feet[0, 1] + feet[1, 1] + feet[2, 1] + feet[3, 1]) / 4.0
+    mz = (feet[0, 2] + feet[1, 2] + feet[2, 2] + feet[3, 2]) / 4.0
+    sxx = syy = sxy = sxz = syz = 0.0
+    for f in range(4):
+        ax, ay, az = feet[f, 0] - mx, feet[f, 1] - my, feet[f, 2] - mz
+        sxx += ax * ax
+        syy += ay * ay
+        sxy += ax * ay
+        sxz += ax * az
+        syz += ay * az
+    det = sxx * syy - sxy * sxy + 1e-12
+    a = (syy * sxz - sxy * syz) / det
+    b = (sxx * syz - sxy * sxz) / det
+    return mz + a * (cx - mx) + b * (cy - my), follow * math.atan(a * hdx + b * hdy)
+
+
+@njit(cache=True, inline="always")
+def _trunk_rel(fx, fy, fz, cx, cy, ground, pitch, hu, hw, hz, h_com, R):
+    """horizon.trunk_relative for one foot: (along, across, up) [m] from its hip in the trunk's
+    frame."""
+    ca, sp = math.cos(pitch), math.sin(pitch)
+    hzc = hz - h_com
+    dx, dy = fx - cx, fy - cy
+    du = dx * R[0, 0] + dy * R[1, 0] - (hu * ca - hzc * sp)
+    dw = dx * R[0, 1] + dy * R[1, 1] - hw
+    dz = fz - (ground + h_com + hu * sp + hzc * ca)
+    return du * ca + dz * sp, dw, dz * ca - du * sp
+
+
+@njit(cache=True, inline="always")
+def _leg_dip(fx, fy, fz, u, w, dz, hdx, hdy, pitch, hfe, l1, l2, sign, z, x0, y0, res, rs, rt,
+             margin):
+    """How deep [m] the leg's sample points (horizon.LEG_SAMPLES) dip below their capsule's
+    radius plus margin above the terrain z (horizon.leg_clearance), the foot centre at
+    (fx, fy, fz), u along, w across and dz above its hip in the trunk's frame (_trunk_rel), the
+    trunk heading (hdx, hdy) and pitched nose up by pitch."""
+    rho = math.sqrt(w * w + dz * dz)
+    r = max(rho - hfe, 0.0)
+    d = max(math.sqrt(u * u + r * r), 1e-9)
+    ca = min(max((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d), -1.0), 1.0)
+    th = math.atan2(-u, r) + sign * math.acos(ca)
+    uk, rk = -l1 * math.sin(th), l1 * math.cos(th)
+    cz = -dz / max(rho, 1e-9)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    e = 0.0
+    for k in range(4):
+        if k == 0:
+            up, rp, rad = u + (uk - u) * (1.0 / 3.0), r + (rk - r) * (1.0 / 3.0), rs
+        elif k == 1:
+            up, rp, rad = u + (uk - u) * (2.0 / 3.0), r + (rk - r) * (2.0 / 3.0), rs
+        elif k == 2:
+            up, rp, rad = uk, rk, rt
+        else:
+            up, rp, rad = uk * 0.5, rk * 0.5, rt
+        du, dv = up - u, (r - rp) * cz
+        along = du * cp - dv * sp
+        g = _bilinear(z, x0, y0, res, fx + along * hdx, fy + along * hdy)
+        dip = g + rad + margin - (fz + du * sp + dv * cp)
+        if dip > 0.0:
+            e += dip
+    return e
+
+
+@njit(cache=True, inline="always")
+def _reach_excess(feet, hips, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2):
     """Summed excess over reach_max [m] of the four legs' stretch (horizon.leg_stretch) plus
-    their HFE angles outside their ranges as the knee's arc (horizon.hfe_excess)."""
-    ground = mz + sa * (cx - mx) + sb * (cy - my)
+    their HFE angles outside their ranges as the knee's arc (horizon.hfe_excess), the trunk at
+    (cx, cy), h_com over ground, pitched by pitch."""
     e = 0.0
     for f in range(4):
-        hx = cx + R[0, 0] * hips[f, 0] + R[0, 1] * hips[f, 1]
-        hy = cy + R[1, 0] * hips[f, 0] + R[1, 1] * hips[f, 1]
-        dx, dy, dz = feet[f, 0] - hx, feet[f, 1] - hy, feet[f, 2] - (ground + hips[f, 2])
-        u = dx * R[0, 0] + dy * R[1, 0]
-        w = dx * R[0, 1] + dy * R[1, 1]
+        u, w, dz = _trunk_rel(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground, pitch,
+                              hips[f, 0], hips[f, 1], hips[f, 2], h_com, R)
         r = max(math.sqrt(w * w + dz * dz) - hfe, 0.0)
         d = math.sqrt(u * u + r * r)
         if d > reach_max:
             e += d - reach_max
         e += _hfe_out(u, r, d, l1, l2, hips[f, 3], hips[f, 4], hips[f, 5])
     return e
+
+
+@njit(cache=True, inline="always")
+def _stance_dip(feet, hips, R, cx, cy, ground, pitch, h_com, hfe, l1, l2, z, x0, y0, res,
+                footr, rs, rt, margin):
+    """Summed dip [m] of the four legs on the ground into the terrain (_leg_dip), placed as in
+    _reach_excess."""
+    e = 0.0
+    for f in range(4):
+        u, w, dz = _trunk_rel(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground, pitch,
+                              hips[f, 0], hips[f, 1], hips[f, 2], h_com, R)
+        e += _leg_dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, w, dz, R[0, 0], R[1, 0],
+                      pitch, hfe, l1, l2, hips[f, 5], z, x0, y0, res, rs, rt, margin)
+    return e
+
+
+@njit(cache=True)
+def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0, g1, p1,
+                  hips, i, R, h_com, hfe, l1, l2, dip_on, z, x0g, y0g, res, footr, rs, rt,
+                  legm):
+    """HorizonModel._swing_checks for one swing of leg i from (lx, ly, lz) to (fx, fy, fz):
+    the deepest HFE excess and the deepest leg dip [m] at horizon.SWING_CHECKS, the hip moving
+    linearly from CoM (x0c, y0c) to (x1c, y1c), ground and pitch blending from (g0, p0) to
+    (g1, p1) with the swing's x/y quintic."""
+    up, down = apex - lz, apex - fz
+    hmax = 0.0
+    dmax = 0.0
+    for k in range(2, _NS - 2, 2):
+        sk = k / (_NS - 1.0)
+        if sk < sap:
+            pz = lz + up * _blend(sk / sap)
+        else:
+            pz = apex - down * _blend((sk - sap) / (1.0 - sap))
+        bh = _blend(sk)
+        qx = lx + (fx - lx) * bh
+        qy = ly + (fy - ly) * bh
+        csx, csy = x0c + (x1c - x0c) * sk, y0c + (y1c - y0c) * sk
+        gk, pk = g0 + (g1 - g0) * bh, p0 + (p1 - p0) * bh
+        uu, ww, ddz = _trunk_rel(qx, qy, pz, csx, csy, gk, pk, hips[i, 0], hips[i, 1],
+                                 hips[i, 2], h_com, R)
+        rr = max(math.sqrt(ww * ww + ddz * ddz) - hfe, 0.0)
+        hmax = max(hmax, _hfe_out(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 3],
+                                  hips[i, 4], hips[i, 5]))
+        if dip_on:
+            dmax = max(dmax, _leg_dip(qx, qy, pz + footr, uu, ww, ddz, R[0, 0], R[1, 0], pk,
+                                      hfe, l1, l2, hips[i, 5], z, x0g, y0g, res, rs, rt, legm))
+    return hmax, dmax
+
+
+@njit(cache=True, inline="always")
+def _blend(q):
+    return q * q * q * (10 - 15 * q + 6 * q * q)
+
+
+@njit(cache=True)
+def _required_apex(g, z0, z1, sa, clear):
+    """horizon._required_apex for one swing: g (_NS,) the path's ground, ends unused."""
+    best = -math.inf
+    for k in range(1, _NS - 1):
+        si = k / (_NS - 1.0)
+        if si < sa:
+            q, zref = _blend(min(si / sa, 1.0)), z0
+        else:
+            q, zref = _blend(min(max((si - sa) / (1.0 - sa), 0.0), 1.0)), z1
+        if g[k] > zref + OBSTACLE_STEP:
+            need = g[k] + clear
+            if si < sa:
+                r = zref + (need - zref) / max(q, 1e-9)
+            else:
+                r = (need - zref * q) / max(1.0 - q, 1e-9)
+            best = max(best, r)
+    return best
+
+
+@njit(cache=True)
+def _swing_shape(lx, ly, z0, fx, fy, z1, z, x0, y0, res, step_h, s_def, params, g):
+    """horizon.swing_shape for one swing: (apex [m], apex time); g (_NS,) a work buffer."""
+    dx, dy = fx - lx, fy - ly
+    norm = max(math.sqrt(dx * dx + dy * dy), 1e-9)
+    nx, ny = dx / norm, dy / norm
+    rad = params[_P_FOOTR]
+    gmax = -math.inf
+    for k in range(1, _NS - 1):
+        sk = k / (_NS - 1.0)
+        b = sk * sk * sk * (10 - 15 * sk + 6 * sk * sk)
+        px, py = lx + dx * b, ly + dy * b
+        gk = _bilinear(z, x0, y0, res, px, py)
+        gk = max(gk, _bilinear(z, x0, y0, res, px - rad * nx, py - rad * ny))
+        gk = max(gk, _bilinear(z, x0, y0, res, px + rad * nx, py + rad * ny))
+        g[k] = gk
+        gmax = max(gmax, gk)
+    apex0 = max(max(z0, z1), gmax) + step_h
+    clear = params[_P_SWCLEAR]
+    req = _required_apex(g, z0, z1, s_def, clear)
+    if req <= apex0:
+        return apex0, s_def
+    best, best_s = req, s_def
+    for o in range(int(params[_P_NOPT])):
+        sa = params[_P_OPT + o]
+        r = _required_apex(g, z0, z1, sa, clear)
+        if r < best - 1e-12:
+            best, best_s = r, sa
+    return min(max(best, apex0), apex0 + params[_P_SWEXTRA]), best_s
 
 
 @njit(cache=True, inline="always")
@@ -144,12 +316,17 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
     ewx, ewy = params[_P_EWX], params[_P_EWY]
     v_swing, step_h, reach_max = params[_P_VSW], params[_P_STEP], params[_P_REACH]
     hfe, l1, l2 = params[_P_HFE], params[_P_THIGH], params[_P_SHANK]
+    footr, rs, rt, legm = params[_P_FOOTR], params[_P_RSHANK], params[_P_RTHIGH], params[_P_LEGM]
+    follow = params[_P_FOLLOW]
+    dip_on = weights[13] != 0.0  # the clearance term costs ~a third of an evaluation: skip at 0
+    next_on = weights[14] != 0.0  # the next-swing term too
     use_xi, use_fixed, use_anchors = flags[0] == 1, flags[1] == 1, flags[2] == 1
     neutral, lat_path = flags[3] >= 1, flags[4] == 1
     hdx, hdy = R[0, 0], R[1, 0]  # heading
     ldx, ldy = R[0, 1], R[1, 1]  # lateral
     feet = np.empty((4, 3))
     T = np.empty(H)
+    gbuf = np.empty(_NS)
     for c in range(P):
         for i in range(4):
             for k in range(3):
@@ -173,6 +350,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         e_region = 0.0
         e_reach = 0.0
         e_swing = 0.0
+        e_clear = 0.0
+        e_next = 0.0
         sum_travel = 0.0
         sum_t = 0.0
         t_acc = 0.0
@@ -207,8 +386,12 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             det = sxx * syy - sxy * sxy + 1e-12
             sa = (syy * sxz - sxy * syz) / det
             sb = (sxx * syz - sxy * sxz) / det
-            e_reach += _reach_excess(feet, hips, R, x, y, mx, my, mz, sa, sb, reach_max, hfe,
-                                     l1, l2)
+            g_s, p_s = _frame(feet, x, y, hdx, hdy, follow)  # the trunk at the phase start
+            e_reach += _reach_excess(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
+                                     l2)
+            if dip_on:
+                e_clear += _stance_dip(feet, hips, R, x, y, g_s, p_s, h_nom, hfe, l1, l2, z, x0g,
+                                       y0g, res, footr, rs, rt, legm)
             dx0, dy0 = x - px, y - py
             h0 = h_nom + sa * dx0 + sb * dy0
             hc = min(max(h0, 0.5 * h_nom), 1.5 * h_nom)
@@ -290,50 +473,74 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 e_terrain += tc + gain * over * over
                 if hole:
                     e_holes += 1.0
-                apex = max(feet[i, 2], fz) + step_h
+                apex, sap = _swing_shape(feet[i, 0], feet[i, 1], feet[i, 2], fx, fy, fz, z, x0g,
+                                         y0g, res, step_h, params[_P_APEX + i], params, gbuf)
                 up, down = apex - feet[i, 2], apex - fz
                 dxy = math.sqrt((fx - feet[i, 0]) ** 2 + (fy - feet[i, 1]) ** 2)
-                sap = params[_P_APEX + i]
                 vpk = 0.0
                 hmax = 0.0
+                dmax = 0.0
                 for k in range(_NS):
                     sk = k / (_NS - 1.0)
                     if sk < sap:
                         kk = 1.0 / sap
                         s2 = sk * kk
-                        bz = s2 * s2 * s2 * (10 - 15 * s2 + 6 * s2 * s2)
-                        dz, pz = up, feet[i, 2] + up * bz
+                        dz = up
                     else:
                         kk = 1.0 / (1.0 - sap)
                         s2 = (sk - sap) * kk
-                        bz = s2 * s2 * s2 * (10 - 15 * s2 + 6 * s2 * s2)
-                        dz, pz = down, apex - down * bz
+                        dz = down
                     vh = dxy * 30.0 * sk * sk * (1 - sk) ** 2
                     vz = dz * 30.0 * s2 * s2 * (1 - s2) ** 2 * kk
                     vpk = max(vpk, math.sqrt(vh * vh + vz * vz))
-                    if k % 2 == 1 or k == 0 or k == _NS - 1:
-                        continue  # the HFE at horizon.SWING_CHECKS only
-                    # the swing leg's HFE here, the hip moving linearly with the CoM
-                    bh = sk * sk * sk * (10 - 15 * sk + 6 * sk * sk)
-                    qx = feet[i, 0] + (fx - feet[i, 0]) * bh
-                    qy = feet[i, 1] + (fy - feet[i, 1]) * bh
-                    csx, csy = x + (xe - x) * sk, y + (ye - y) * sk
-                    gz = mz + sa * (csx - mx) + sb * (csy - my)
-                    hx_ = csx + R[0, 0] * hips[i, 0] + R[0, 1] * hips[i, 1]
-                    hy_ = csy + R[1, 0] * hips[i, 0] + R[1, 1] * hips[i, 1]
-                    ddx, ddy, ddz = qx - hx_, qy - hy_, pz - (gz + hips[i, 2])
-                    uu = ddx * R[0, 0] + ddy * R[1, 0]
-                    ww = ddx * R[0, 1] + ddy * R[1, 1]
+                lx, ly, lz = feet[i, 0], feet[i, 1], feet[i, 2]
+                feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
+                g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
+                hmax, dmax = _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x, y, xe, ye, g_s,
+                                           p_s, g_e, p_e, hips, i, R, h_nom, hfe, l1, l2, dip_on,
+                                           z, x0g, y0g, res, footr, rs, rt, legm)
+                if next_on:
+                    # the leg's next swing, one stride on at the commanded speed
+                    # (horizon.HorizonModel._next_swing)
+                    lead_l = v_cmd * (meanT * nph - Tj)
+                    adv = lead_l + v_cmd * Tj
+                    nx_, ny_ = fx + adv * hdx, fy + adv * hdy
+                    nz_ = _bilinear(z, x0g, y0g, res, nx_, ny_)
+                    if (has_hole and nz_ < hole_below) or not (
+                            x0g - 1e-9 <= nx_ <= xmax + 1e-9 and y0g - 1e-9 <= ny_ <= ymax + 1e-9):
+                        nz_ = fz
+                    apex2, sap2 = _swing_shape(fx, fy, fz, nx_, ny_, nz_, z, x0g, y0g, res,
+                                               step_h, params[_P_APEX + i], params, gbuf)
+                    clx, cly = xe + lead_l * hdx, ye + lead_l * hdy
+                    cdx, cdy = clx + v_cmd * Tj * hdx, cly + v_cmd * Tj * hdy
+                    g_l, p_l = _frame(feet, clx, cly, hdx, hdy, follow)
+                    feet[i, 0], feet[i, 1], feet[i, 2] = nx_, ny_, nz_
+                    g_d, p_d = _frame(feet, cdx, cdy, hdx, hdy, follow)
+                    feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
+                    h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx,
+                                           cdy, g_l, p_l, g_d, p_d, hips, i, R, h_nom, hfe, l1,
+                                           l2, True, z, x0g, y0g, res, footr, rs, rt, legm)
+                    e_next += h2 + d2
+                    # the leg at that lift-off (horizon.HorizonModel._next_swing)
+                    uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0],
+                                             hips[i, 1], hips[i, 2], h_nom, R)
                     rr = max(math.sqrt(ww * ww + ddz * ddz) - hfe, 0.0)
-                    hmax = max(hmax, _hfe_out(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2,
-                                              hips[i, 3], hips[i, 4], hips[i, 5]))
+                    e_next += _hfe_out(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 3],
+                                       hips[i, 4], hips[i, 5])
+                    e_next += _leg_dip(fx, fy, fz + footr, uu, ww, ddz, hdx, hdy, p_l, hfe, l1,
+                                       l2, hips[i, 5], z, x0g, y0g, res, rs, rt, legm)
                 e_reach += hmax
+                e_clear += dmax
                 vpk /= Tj
                 if vpk > v_swing:
                     e_swing += vpk - v_swing
-                feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
-            e_reach += _reach_excess(feet, hips, R, xe, ye, mx, my, mz, sa, sb, reach_max, hfe,
-                                     l1, l2)
+            else:
+                g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
+            e_reach += _reach_excess(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
+                                     l2)
+            if dip_on:
+                e_clear += _stance_dip(feet, hips, R, xe, ye, g_e, p_e, h_nom, hfe, l1, l2, z,
+                                       x0g, y0g, res, footr, rs, rt, legm)
             t_acc += Tj
             sum_t += t_acc - t_nom[j]
             sum_travel += ((xe - com[0]) * hdx + (ye - com[1]) * hdy) - v_cmd * t_nom[j]
@@ -362,6 +569,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         out[c, 10] = e_reach
         out[c, 11] = e_swing
         out[c, 12] = excess[c]
+        out[c, 13] = e_clear
+        out[c, 14] = e_next
 
 
 def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, NDArray]:

@@ -67,6 +67,8 @@ class RobotModel:
     hfe_range: dict[str, NDArray]
     knee_sign: dict[str, float]
     hfe_limits: dict[str, NDArray]
+    shank_radius: float = 0.0
+    thigh_radius: float = 0.0
 
     @property
     def com_height(self) -> float:
@@ -161,6 +163,10 @@ def load_robot(cfg) -> RobotModel:
         hfe_range[leg] = np.array([lo + margin, hi - margin])
         hfe_limits[leg] = np.array([lo, hi])
     knee_sign = {leg: -float(np.sign(nominal_q[leg][2])) for leg in legs}
+    radius = {}
+    for part in ("shank", "thigh"):
+        ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_{part}") for leg in legs]
+        radius[part] = max([float(m.geom_size[g][0]) for g in ids if g >= 0], default=0.0)
     foot_r = float(cfg.foot_radius)
     base_height = float(-np.mean([f[2] for f in feet.values()]) + foot_r)
     com = d.subtree_com[trunk].copy()
@@ -192,6 +198,8 @@ def load_robot(cfg) -> RobotModel:
         hfe_range=hfe_range,
         knee_sign=knee_sign,
         hfe_limits=hfe_limits,
+        shank_radius=radius["shank"],
+        thigh_radius=radius["thigh"],
     )
     return model
 
