@@ -146,8 +146,9 @@ class PhaseExecutor:
         path, moved and raised where that would not clear an obstacle on it)."""
         lift = np.array([p0[0], p0[1], p0[2] - self.r])
         land = np.array([p1[0], p1[1], p1[2] - self.r])
-        apex, s_apex = swing_shape(lift, land, self.hm.height, self.gait.step_height,
-                                   self.shape.apex_s[CCW.index(leg)], self.shape)
+        apex, s_apex = swing_shape(lift, land, self.hm.dilated(self.r).height,
+                                   self.gait.step_height, self.shape.apex_s[CCW.index(leg)],
+                                   self.shape)
         return float(apex) + self.r, float(s_apex)
 
     def step_reflex(self, t: float, centre: NDArray) -> None:

@@ -165,7 +165,7 @@ def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float]
 
     size: (x, y) full size [m] of the region; step [m]: grid spacing; extra(k, X, Y): an
     optional further score (G,) of the cells X, Y (G,) [m] of nominal foothold k, in the terrain
-    term's units (the coupled planner's kinematic look-ahead).
+    term's units (the coupled planner's kinematic look-ahead), taken on every other node.
     """
     hx, hy = size[0] / 2, size[1] / 2
     nx, ny = int(np.floor(hx / step + 1e-9)), int(np.floor(hy / step + 1e-9))
@@ -179,7 +179,15 @@ def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float]
              + HOLE_SEARCH_PENALTY * hole
              + pull * ((ox / hx) ** 2 + (oy / hy) ** 2)[None, :])
     if extra is not None:
+        # on every other node of the grid (the nearest for the rest): the kinematic terms
+        # vary over centimetres less than the cost map's edges do, and cost ~20x more a cell
+        cx = np.minimum(2 * np.round(np.arange(gx.size) / 2).astype(int), gx.size - 1)
+        cy = np.minimum(2 * np.round(np.arange(gy.size) / 2).astype(int), gy.size - 1)
+        ux, uy = np.unique(cx), np.unique(cy)
+        coarse = (np.searchsorted(uy, cy)[:, None] * ux.size
+                  + np.searchsorted(ux, cx)[None, :]).ravel()  # fine cell -> coarse cell
+        CX, CY = (a.ravel() for a in np.meshgrid(gx[ux], gy[uy]))
         for k in range(len(nominal)):
-            score[k] += extra(k, X[k], Y[k])
+            score[k] += extra(k, nominal[k, 0] + CX, nominal[k, 1] + CY)[coarse]
     best = np.argmin(score, axis=1)
     return np.stack([ox[best], oy[best]], axis=1)

@@ -114,7 +114,7 @@ class CoupledPlanner:
     def set_map(self, heightmap, costmap) -> None:
         """Plan on these maps from the next replan on (a rebuilt perceived map, errors.map)."""
         self.hm, self.cm = heightmap, costmap
-        self.model.hm = heightmap
+        self.model.set_map(heightmap)
 
     # ------------------------------------------------------------------ objective
     def terms(self, traj: Trajectory, pb: Problem) -> dict[str, NDArray]:
@@ -197,6 +197,7 @@ class CoupledPlanner:
                 pb.fixed_footholds, float),
             anchors=nan2 if pb.anchors is None else np.ascontiguousarray(pb.anchors, float),
             samples=model.s.astype(float), z=np.ascontiguousarray(hm.z),
+            zfoot=np.ascontiguousarray(model.foot_ground.z),
             cost=np.ascontiguousarray(self.cm.total, float),
             grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
                            hole, 0.0]),

@@ -146,6 +146,9 @@ def phase_end(x0: NDArray, v0: NDArray, p0: NDArray, dp: NDArray, T: NDArray, w:
 
 SWING_SAMPLES = np.linspace(0.0, 1.0, 17)
 """Normalized times at which :func:`swing_peak_speed` samples a swing's speed."""
+NEXT_CHECKS = slice(4, 13, 4)
+"""The SWING_SAMPLES (s = 0.25, 0.5, 0.75) at which a foothold's next swing is checked (a
+look-ahead, coarser than the planned swings' checks)."""
 SWING_CHECKS = slice(2, 15, 2)
 """The SWING_SAMPLES (every other, s = 0.125 .. 0.875) at which the swing leg's HFE is checked
 (the phase ends check lift-off and touch-down)."""
@@ -204,7 +207,7 @@ class SwingShape:
     a swing may move to when the default cannot clear an obstacle (the window's ends and
     middle); clearance [m]: the foot's sole over an obstacle; extra [m]: the most the apex may
     rise above its default (step_height over the highest ground on the path); radius [m]: the
-    foot's (the path's ground is sampled at its front, centre and back)."""
+    foot's (the path's ground is the terrain dilated by it)."""
 
     apex_s: NDArray
     options: tuple[float, ...]
@@ -244,20 +247,17 @@ def _quintic_blend(q: NDArray) -> NDArray:
 def swing_shape(lift: NDArray, land: NDArray, height, step_height: float, s_default: float,
                 shape: SwingShape) -> tuple[NDArray, NDArray]:
     """Apex height (...) [m] and apex time (...) of the executed swing between the contact
-    points lift and land (..., 3) [m] on the terrain height(x, y): the apex step_height above the
-    highest of the ends and the ground along the path, at s_default; where that would not clear
-    an obstacle on the path (ground above the lift-off while rising, above the touch-down
-    while coming down) by shape.clearance, the apex time among shape.options that needs the
-    lowest apex, and the apex raised to what it needs, by at most shape.extra. A foot just
-    before a riser must be over its edge before it gets there: a late apex (a front leg's)
-    reaches the edge at half height."""
+    points lift and land (..., 3) [m] over the ground height(x, y) a foot meets (the terrain
+    dilated by the foot's radius, HeightMap.dilated): the apex step_height above the highest of
+    the ends and the ground along the path, at s_default; where that would not clear an
+    obstacle on the path (ground above the lift-off while rising, above the touch-down while
+    coming down) by shape.clearance, the apex time among shape.options that needs the lowest
+    apex, and the apex raised to what it needs, by at most shape.extra. A foot just before a
+    riser must be over its edge before it gets there: a late apex (a front leg's) reaches the
+    edge at half height."""
     d = land[..., :2] - lift[..., :2]
-    n = d / np.maximum(np.sqrt((d * d).sum(-1, keepdims=True)), 1e-9)
-    xy = lift[..., None, :2] + d[..., None, :] * _BLEND[:, None]
-    g = height(xy[..., 0], xy[..., 1])
-    for o in (-shape.radius, shape.radius):
-        g = np.maximum(g, height(xy[..., 0] + o * n[..., None, 0], xy[..., 1] + o * n[..., None, 1]))
-    inner = g[..., 1:-1]
+    xy = lift[..., None, :2] + d[..., None, :] * _BLEND[1:-1, None]
+    inner = height(xy[..., 0], xy[..., 1])
     z0, z1 = lift[..., 2], land[..., 2]
     apex0 = np.maximum(np.maximum(z0, z1), inner.max(axis=-1)) + step_height
     req = _required_apex(inner, z0, z1, s_default, shape.clearance)
@@ -417,6 +417,7 @@ class HorizonModel:
         self.radii = {"shank": float(robot.shank_radius), "thigh": float(robot.thigh_radius)}
         self.leg_margin = float(leg_clearance)  # [m] on top of the capsules' radii
         self.follow = float(attitude_follow)  # the trunk's pitch: this x the 4-foot plane's
+        self.foot_ground = heightmap.dilated(self.foot_radius)  # what a swing's foot meets
         self.gait = gait
         self.h_nom = float(robot.com_height)
         self.rule_code = {"paper": 0, "neutral": 1, "command": 2}[foothold_rule]
@@ -434,6 +435,11 @@ class HorizonModel:
             e = [(sup[k], sup[(k + 1) % len(sup)]) for k in range(len(sup))]
             edges.append((e + e)[:4])
         self._edges = np.array(edges)  # (n_phases, 4, 2)
+
+    def set_map(self, heightmap) -> None:
+        """Roll out on this height map from now on."""
+        self.hm = heightmap
+        self.foot_ground = heightmap.dilated(self.foot_radius)
 
     def _legs(self, foot: NDArray, com: NDArray, ground: NDArray, pitch: NDArray, i,
               R: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -458,17 +464,17 @@ class HorizonModel:
 
     def _swing_checks(self, lift: NDArray, land: NDArray, apex: NDArray, s_apex: NDArray,
                       c0: NDArray, c1: NDArray, frame0: tuple[NDArray, NDArray],
-                      frame1: tuple[NDArray, NDArray], i: int, R: NDArray
-                      ) -> tuple[NDArray, NDArray]:
+                      frame1: tuple[NDArray, NDArray], i: int, R: NDArray,
+                      checks: slice = SWING_CHECKS) -> tuple[NDArray, NDArray]:
         """The deepest HFE excess (:func:`hfe_excess`) and the deepest dip into the terrain
         (:func:`leg_clearance`), each (P,) [m], of leg i swinging from lift to land (P, 3)
         (contact points) with apex (P,) at s_apex (P,), at SWING_CHECKS, its hip moving linearly
         from CoM c0 to c1 (P, 2), the ground under the CoM and the trunk's pitch blending from
         frame0 to frame1 (each (ground, pitch) (P,), :func:`stance_frame`) as the executor
-        blends them (the swing's x/y quintic)."""
-        pts = swing_points(lift, land, apex, s_apex)[:, SWING_CHECKS]  # (P, 7, 3)
-        sk = SWING_SAMPLES[SWING_CHECKS]
-        bk = _BLEND[SWING_CHECKS]
+        blends them (the swing's x/y quintic); at the SWING_SAMPLES of checks."""
+        pts = swing_points(lift, land, apex, s_apex)[:, checks]  # (P, C, 3)
+        sk = SWING_SAMPLES[checks]
+        bk = _BLEND[checks]
         cs = c0[:, None, :] + (c1[:, None, :] - c0[:, None, :]) * sk[None, :, None]
         gs = frame0[0][:, None] + (frame1[0] - frame0[0])[:, None] * bk
         ps = frame0[1][:, None] + (frame1[1] - frame0[1])[:, None] * bk
@@ -488,7 +494,7 @@ class HorizonModel:
         nxt[:, :2] = here[:, :2] + (lead_l + vc * T)[:, None] * heading
         away = self.hm.is_hole(nxt[:, 0], nxt[:, 1]) | ~self.hm.contains(nxt[:, 0], nxt[:, 1])
         nxt[:, 2] = np.where(away, here[:, 2], self.hm.height(nxt[:, 0], nxt[:, 1]))
-        apex, s_apex = swing_shape(here, nxt, self.hm.height, self.gait.step_height,
+        apex, s_apex = swing_shape(here, nxt, self.foot_ground.height, self.gait.step_height,
                                    self.apex_s[i], self.swing)
         c_lift = com + lead_l[:, None] * heading
         c_land = c_lift + (vc * T)[:, None] * heading
@@ -496,7 +502,8 @@ class HorizonModel:
         after[:, i] = nxt
         lift = stance_frame(feet_end, c_lift, heading, self.follow)
         h, d = self._swing_checks(here, nxt, apex, s_apex, c_lift, c_land, lift,
-                                  stance_frame(after, c_land, heading, self.follow), i, R)
+                                  stance_frame(after, c_land, heading, self.follow), i, R,
+                                  NEXT_CHECKS)
         # and the leg at its lift-off, the hip furthest past its foot (a hind shank over a
         # riser's edge just ahead of the foot)
         h0, _, d0 = self._legs(here, c_lift, *lift, i, R)
@@ -606,8 +613,9 @@ class HorizonModel:
                 feet[:, j + 1, i, 2] = self.hm.height(xy[:, 0], xy[:, 1])
                 if not costs:
                     continue
-                apex, s_apex = swing_shape(feet[:, j, i], feet[:, j + 1, i], self.hm.height,
-                                           self.gait.step_height, self.apex_s[i], self.swing)
+                apex, s_apex = swing_shape(feet[:, j, i], feet[:, j + 1, i],
+                                           self.foot_ground.height, self.gait.step_height,
+                                           self.apex_s[i], self.swing)
                 swing_speed[:, j] = swing_peak_speed(feet[:, j, i], feet[:, j + 1, i], T[:, j],
                                                      apex, s_apex)
                 # the swing leg's HFE and its dip into the terrain along its path

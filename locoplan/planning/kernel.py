@@ -52,6 +52,7 @@ class KernelProblem:
     anchors: NDArray     # (H, 2) [m]; unused unless use_anchors
     samples: NDArray     # (K,) CoP sample fractions in [0, 1]
     z: NDArray           # (ny, nx) [m] height map
+    zfoot: NDArray       # (ny, nx) [m] the height map dilated by the foot radius (swing paths)
     cost: NDArray        # (ny, nx) cost map
     grid: NDArray        # (7,): x0, y0, res, x_max, y_max, hole_below (nan: none), unused
     hips: NDArray        # (4, 6) [m] hips relative to the CoM / the ground less the foot radius,
@@ -186,15 +187,16 @@ def _stance_dip(feet, hips, R, cx, cy, ground, pitch, h_com, hfe, l1, l2, z, x0,
 @njit(cache=True)
 def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0, g1, p1,
                   hips, i, R, h_com, hfe, l1, l2, dip_on, z, x0g, y0g, res, footr, rs, rt,
-                  legm):
+                  legm, k_step):
     """HorizonModel._swing_checks for one swing of leg i from (lx, ly, lz) to (fx, fy, fz):
     the deepest HFE excess and the deepest leg dip [m] at horizon.SWING_CHECKS, the hip moving
     linearly from CoM (x0c, y0c) to (x1c, y1c), ground and pitch blending from (g0, p0) to
-    (g1, p1) with the swing's x/y quintic."""
+    (g1, p1) with the swing's x/y quintic; at every k_step-th sample from k_step on
+    (horizon.SWING_CHECKS for 2, NEXT_CHECKS for 4)."""
     up, down = apex - lz, apex - fz
     hmax = 0.0
     dmax = 0.0
-    for k in range(2, _NS - 2, 2):
+    for k in range(k_step, _NS - 2, k_step):
         sk = k / (_NS - 1.0)
         if sk < sap:
             pz = lz + up * _blend(sk / sap)
@@ -242,20 +244,15 @@ def _required_apex(g, z0, z1, sa, clear):
 
 
 @njit(cache=True)
-def _swing_shape(lx, ly, z0, fx, fy, z1, z, x0, y0, res, step_h, s_def, params, g):
-    """horizon.swing_shape for one swing: (apex [m], apex time); g (_NS,) a work buffer."""
+def _swing_shape(lx, ly, z0, fx, fy, z1, zf, x0, y0, res, step_h, s_def, params, g):
+    """horizon.swing_shape for one swing over the dilated map zf: (apex [m], apex time);
+    g (_NS,) a work buffer."""
     dx, dy = fx - lx, fy - ly
-    norm = max(math.sqrt(dx * dx + dy * dy), 1e-9)
-    nx, ny = dx / norm, dy / norm
-    rad = params[_P_FOOTR]
     gmax = -math.inf
     for k in range(1, _NS - 1):
         sk = k / (_NS - 1.0)
         b = sk * sk * sk * (10 - 15 * sk + 6 * sk * sk)
-        px, py = lx + dx * b, ly + dy * b
-        gk = _bilinear(z, x0, y0, res, px, py)
-        gk = max(gk, _bilinear(z, x0, y0, res, px - rad * nx, py - rad * ny))
-        gk = max(gk, _bilinear(z, x0, y0, res, px + rad * nx, py + rad * ny))
+        gk = _bilinear(zf, x0, y0, res, lx + dx * b, ly + dy * b)
         g[k] = gk
         gmax = max(gmax, gk)
     apex0 = max(max(z0, z1), gmax) + step_h
@@ -301,8 +298,8 @@ def _edge_distance(feet, e, px, py):
 
 @njit(cache=True)
 def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support, t_nom, com,
-               vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, cmap, grid,
-               hips, params, weights, flags, out):
+               vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, zfoot, cmap,
+               grid, hips, params, weights, flags, out):
     P = U.shape[0]
     H = t_idx.shape[0]
     K = samples.shape[0]
@@ -356,6 +353,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         sum_t = 0.0
         t_acc = 0.0
         w = 1.0
+        g_s = p_s = r_end = d_end = 0.0
         for j in range(H):
             Tj = T[j]
             # plane through the support feet -> pendulum height and omega
@@ -386,12 +384,16 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             det = sxx * syy - sxy * sxy + 1e-12
             sa = (syy * sxz - sxy * syz) / det
             sb = (sxx * syz - sxy * sxz) / det
-            g_s, p_s = _frame(feet, x, y, hdx, hdy, follow)  # the trunk at the phase start
-            e_reach += _reach_excess(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
-                                     l2)
-            if dip_on:
-                e_clear += _stance_dip(feet, hips, R, x, y, g_s, p_s, h_nom, hfe, l1, l2, z, x0g,
-                                       y0g, res, footr, rs, rt, legm)
+            if j == 0:  # the trunk at the phase start (later: the previous phase's end)
+                g_s, p_s = _frame(feet, x, y, hdx, hdy, follow)
+                r_end = _reach_excess(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
+                                      l2)
+                d_end = 0.0
+                if dip_on:
+                    d_end = _stance_dip(feet, hips, R, x, y, g_s, p_s, h_nom, hfe, l1, l2, z,
+                                        x0g, y0g, res, footr, rs, rt, legm)
+            e_reach += r_end
+            e_clear += d_end
             dx0, dy0 = x - px, y - py
             h0 = h_nom + sa * dx0 + sb * dy0
             hc = min(max(h0, 0.5 * h_nom), 1.5 * h_nom)
@@ -473,8 +475,9 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 e_terrain += tc + gain * over * over
                 if hole:
                     e_holes += 1.0
-                apex, sap = _swing_shape(feet[i, 0], feet[i, 1], feet[i, 2], fx, fy, fz, z, x0g,
-                                         y0g, res, step_h, params[_P_APEX + i], params, gbuf)
+                apex, sap = _swing_shape(feet[i, 0], feet[i, 1], feet[i, 2], fx, fy, fz, zfoot,
+                                         x0g, y0g, res, step_h, params[_P_APEX + i], params,
+                                         gbuf)
                 up, down = apex - feet[i, 2], apex - fz
                 dxy = math.sqrt((fx - feet[i, 0]) ** 2 + (fy - feet[i, 1]) ** 2)
                 vpk = 0.0
@@ -498,7 +501,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
                 hmax, dmax = _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x, y, xe, ye, g_s,
                                            p_s, g_e, p_e, hips, i, R, h_nom, hfe, l1, l2, dip_on,
-                                           z, x0g, y0g, res, footr, rs, rt, legm)
+                                           z, x0g, y0g, res, footr, rs, rt, legm, 2)
                 if next_on:
                     # the leg's next swing, one stride on at the commanded speed
                     # (horizon.HorizonModel._next_swing)
@@ -509,7 +512,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     if (has_hole and nz_ < hole_below) or not (
                             x0g - 1e-9 <= nx_ <= xmax + 1e-9 and y0g - 1e-9 <= ny_ <= ymax + 1e-9):
                         nz_ = fz
-                    apex2, sap2 = _swing_shape(fx, fy, fz, nx_, ny_, nz_, z, x0g, y0g, res,
+                    apex2, sap2 = _swing_shape(fx, fy, fz, nx_, ny_, nz_, zfoot, x0g, y0g, res,
                                                step_h, params[_P_APEX + i], params, gbuf)
                     clx, cly = xe + lead_l * hdx, ye + lead_l * hdy
                     cdx, cdy = clx + v_cmd * Tj * hdx, cly + v_cmd * Tj * hdy
@@ -519,7 +522,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
                     h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx,
                                            cdy, g_l, p_l, g_d, p_d, hips, i, R, h_nom, hfe, l1,
-                                           l2, True, z, x0g, y0g, res, footr, rs, rt, legm)
+                                           l2, True, z, x0g, y0g, res, footr, rs, rt, legm, 4)
                     e_next += h2 + d2
                     # the leg at that lift-off (horizon.HorizonModel._next_swing)
                     uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0],
@@ -536,11 +539,14 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     e_swing += vpk - v_swing
             else:
                 g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
-            e_reach += _reach_excess(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
-                                     l2)
+            r_end = _reach_excess(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
+                                  l2)
+            e_reach += r_end
             if dip_on:
-                e_clear += _stance_dip(feet, hips, R, xe, ye, g_e, p_e, h_nom, hfe, l1, l2, z,
-                                       x0g, y0g, res, footr, rs, rt, legm)
+                d_end = _stance_dip(feet, hips, R, xe, ye, g_e, p_e, h_nom, hfe, l1, l2, z, x0g,
+                                    y0g, res, footr, rs, rt, legm)
+                e_clear += d_end
+            g_s, p_s = g_e, p_e
             t_acc += Tj
             sum_t += t_acc - t_nom[j]
             sum_travel += ((xe - com[0]) * hdx + (ye - com[1]) * hdy) - v_cmd * t_nom[j]
@@ -581,5 +587,6 @@ def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, 
     _objective(U, np.ascontiguousarray(excess, dtype=np.float64), kp.t_idx, kp.dp_idx,
                kp.df_idx, kp.cop0_idx, kp.swing, kp.edges, kp.support, kp.t_nom, kp.com,
                kp.vel, kp.cop, kp.feet, kp.R, kp.offsets, kp.xi_ref, kp.fixed, kp.anchors,
-               kp.samples, kp.z, kp.cost, kp.grid, kp.hips, kp.params, kp.weights, kp.flags, out)
+               kp.samples, kp.z, kp.zfoot, kp.cost, kp.grid, kp.hips, kp.params, kp.weights,
+               kp.flags, out)
     return out @ kp.weights, out

@@ -130,6 +130,25 @@ class HeightMap:
         return ((x >= self.x_min - eps) & (x <= self.x_max + eps)
                 & (y >= self.y_min - eps) & (y <= self.y_max + eps))
 
+    def dilated(self, radius: float) -> HeightMap:
+        """This map with every node raised to the highest node within ``radius`` [m] (rounded
+        to whole cells; a disk): the ground a sphere of that radius meets, for swing paths
+        (planning/horizon.py swing_shape). Built once per radius."""
+        cache = self.__dict__.setdefault("_dilated", {})
+        n = round(radius / self.resolution)
+        if n not in cache:
+            if n <= 0:
+                cache[n] = self
+            else:
+                import cv2
+
+                disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * n + 1, 2 * n + 1))
+                z = cv2.dilate(np.ascontiguousarray(self.z), disk,
+                               borderType=cv2.BORDER_REPLICATE)
+                cache[n] = HeightMap(z, self.resolution, self.origin, self.start, self.goal_x,
+                                     self.hole_below, f"{self.name} dilated {n}")
+        return cache[n]
+
     # ----------------------------------------------------------------------------- lookups
     def _cell(self, x: ArrayLike, y: ArrayLike):
         return grid_cell(self.shape, self.origin, self.resolution, x, y)
