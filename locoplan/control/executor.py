@@ -156,6 +156,7 @@ class PhaseExecutor:
     def step_reflex(self, t: float, centre: NDArray) -> None:
         """The swing foot hit something early: restart the swing from where it is, higher,
         over the time left (at least a third of the swing)."""
+        assert self.phase is not None and self.phase.swing_leg is not None  # only mid-swing
         self.reflexes += 1
         self.airborne = False
         self.liftoff = np.asarray(centre, float).copy()
@@ -166,6 +167,7 @@ class PhaseExecutor:
 
     def early_touchdown(self, t: float, centre: NDArray) -> None:
         """The swing foot touched the ground before the phase end: it becomes a stance foot."""
+        assert self.phase is not None and self.phase.swing_leg is not None  # only mid-swing
         leg = self.phase.swing_leg
         self.touchdown(leg, centre)
         self.touched_at = t
@@ -185,6 +187,8 @@ class PhaseExecutor:
         Lifting a foot that trails far behind its hip (a front leg, knee backward) or leads far
         ahead of it (a hind leg, knee forward) folds the HFE towards its stop; lower, the leg
         is straighter."""
+        # Called from reference() only with a guard and during a swing (liftoff/target set).
+        assert self.hfe_guard is not None and self.liftoff is not None and self.target is not None
         lo, hi = self.hfe_guard[leg]
         if lo <= self._hfe(leg, p, com, rot) <= hi:
             return p, v
@@ -208,6 +212,7 @@ class PhaseExecutor:
 
     def reference(self, t: float, next_swing: str | None) -> Reference:
         ph = self.phase
+        assert ph is not None, "reference() before start_phase()"
         tau = t - ph.t_start
         s = 0.0 if ph.duration <= 0 else min(max(tau / ph.duration, 0.0), 1.0)
         b, db, ddb = quintic(s)
@@ -242,10 +247,12 @@ class PhaseExecutor:
             if leg == self.landed_leg and tau < self.ramp:
                 fz *= max(tau / self.ramp, 0.02)
             if leg == ph.swing_leg:  # landed early: load it gradually
+                assert self.touched_at is not None  # swinging is None only once it touched
                 fz *= min(max((t - self.touched_at) / self.ramp, 0.02), 1.0)
             stance[leg] = fz
             normals[leg] = self.normals[leg]
         if swinging is not None:
+            assert self.liftoff is not None and self.target is not None  # set by start_phase
             ts = t - self._swing_t0
             p, v, _ = swing_reference(self.liftoff, self.target, self.apex, self._swing_T, ts,
                                       self.s_apex)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,6 +40,13 @@ own rule point (paper.md section 3: a change of timing or CoP moves every later 
 'reference': the rule points of the initial guess's CoM, fixed for the replan, the candidate's
 own rule point bounding the foothold softly (cost term 'region')."""
 
+
+
+def _costed(a: NDArray | None) -> NDArray:
+    """A Trajectory field that only a rollout with costs=True fills in."""
+    if a is None:
+        raise ValueError("Trajectory: cost terms need a rollout with costs=True")
+    return a
 
 @dataclass(frozen=True)
 class Problem:
@@ -111,6 +119,10 @@ class CoupledPlanner:
     # ------------------------------------------------------------------ objective
     def terms(self, traj: Trajectory, pb: Problem) -> dict[str, NDArray]:
         """Every cost term (P,) of a rolled-out population (unweighted)."""
+        energy, cop_margin, pend_length, dcm_margin, reach, hfe_out, swing_hfe, swing_speed = (
+            _costed(a) for a in (traj.energy, traj.cop_margin, traj.pend_length,
+                                 traj.dcm_margin, traj.reach, traj.hfe_excess, traj.swing_hfe,
+                                 traj.swing_speed))
         g, layout, state = self.gait, pb.layout, pb.state
         t_nom = np.cumsum(layout.nominal[layout.t_idx])
         v_des = rot2(state.yaw)[:, 0] * g.velocity
@@ -121,17 +133,16 @@ class CoupledPlanner:
             "step_length": costs.step_length(traj.travel, g.velocity * t_nom),
             "velocity": costs.velocity(traj.com_end[:, -1] - np.asarray(state.com, float),
                                        traj.t_end[:, -1], v_des),
-            "energy": costs.com_energy(traj.energy),
+            "energy": costs.com_energy(energy),
             "terrain": costs.terrain(self.cm.cost(fh[..., 0], fh[..., 1]), hole,
                                      self.terrain_threshold, self.terrain_gain),
             "holes": costs.holes(hole),
-            "stability": costs.stability(traj.cop_margin, self.margin),
-            "pendulum": costs.pendulum(traj.pend_length, *self.pendulum),
-            "capture": costs.capture(traj.dcm_margin, self.margin),
+            "stability": costs.stability(cop_margin, self.margin),
+            "pendulum": costs.pendulum(pend_length, *self.pendulum),
+            "capture": costs.capture(dcm_margin, self.margin),
             "region": costs.region(traj.region),
-            "reach": costs.reach(traj.reach, self.model.leg_reach, traj.hfe_excess,
-                                 traj.swing_hfe),
-            "swing_speed": costs.swing_speed(traj.swing_speed, self.swing_speed_max),
+            "reach": costs.reach(reach, self.model.leg_reach, hfe_out, swing_hfe),
+            "swing_speed": costs.swing_speed(swing_speed, self.swing_speed_max),
         }
 
     def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
@@ -200,7 +211,7 @@ class CoupledPlanner:
         t = self.terms(self.simulate(u, pb), pb)
         if excess is not None:
             t["box"] = costs.box(excess)
-        total = sum(self.weights.get(k, 0.0) * val for k, val in t.items())
+        total = cast(NDArray, sum(self.weights.get(k, 0.0) * val for k, val in t.items()))
         return total, t
 
     # ------------------------------------------------------------------ initial guess
@@ -214,7 +225,8 @@ class CoupledPlanner:
         lateral = R[:, 1]
         lead = 0.0
         if self.model.neutral:  # the foothold rule at the commanded speed and nominal timing
-            lead = float(neutral_lead(g.velocity, g.cycle_duration - g.swing_duration))
+            lead = float(neutral_lead(np.asarray(g.velocity),
+                                        np.asarray(g.cycle_duration - g.swing_duration)))
         for j, leg in enumerate(layout.swing_leg):
             t += layout.nominal[layout.t_idx[j]]
             if leg is not None:
@@ -234,7 +246,8 @@ class CoupledPlanner:
         df = np.zeros((layout.horizon, 2))
         if not sw or self.weights.get("terrain", 0.0) <= 0:
             return df
-        nom = np.array([seq[j + 1][layout.swing_leg[j]][:2] for j in sw])
+        nom = np.array([seq[j + 1][leg][:2] for j, leg in enumerate(layout.swing_leg)
+                        if leg is not None])  # the swings sw, in order
         off = costs.best_offsets(self.cm, self.hm, nom, self.boxes.foothold, self.search_step,
                                  self.terrain_threshold, self.terrain_gain)
         df[sw] = off @ rot2(state.yaw)  # world -> horizontal frame
@@ -363,7 +376,9 @@ class CoupledPlanner:
     def warm_guess(self, pb: Problem) -> Problem:
         """The previous solution shifted by one phase (its first phase was executed)."""
         prev, u_prev, layout = self._previous, self._previous_u, pb.layout
-        if prev is None or prev.layout.phase_index[1:] != layout.phase_index[:-1]:
+        if prev is None or u_prev is None:  # set together, by plan()
+            return pb
+        if prev.layout.phase_index[1:] != layout.phase_index[:-1]:
             return pb
         pl = prev.layout
         u = pb.u0.copy()
@@ -372,11 +387,11 @@ class CoupledPlanner:
             u[layout.dp_idx[j]] = u_prev[pl.dp_idx[j + 1]]
             if layout.df_idx[j, 0] >= 0:
                 u[layout.df_idx[j]] = u_prev[pl.df_idx[j + 1]]
-        xi = pb.xi_ref
-        if xi is not None and prev.xi_ref is not None:
-            xi = pb.xi_ref.copy()
-            xi[:-1] = prev.xi_ref[1:] + u_prev[pl.dp_idx[1:]]  # the previous plan's DCM ends
-            xi[-1] = xi[-2] + pb.xi_ref[-1] - pb.xi_ref[-2]  # appended phase: fresh step
+        xi, ref, prev_ref = pb.xi_ref, pb.xi_ref, prev.xi_ref
+        if ref is not None and prev_ref is not None:
+            xi = ref.copy()
+            xi[:-1] = prev_ref[1:] + u_prev[pl.dp_idx[1:]]  # the previous plan's DCM ends
+            xi[-1] = xi[-2] + ref[-1] - ref[-2]  # appended phase: fresh step
             u[layout.dp_idx[:-1]] = 0.0
         return replace(pb, u0=u, xi_ref=xi)
 
@@ -422,7 +437,7 @@ class CoupledPlanner:
         traj = self.simulate(np.stack([u, pb.u0]), pb, costs=False)
         _, out = kernel.objective(u[None, :], np.zeros(1), self.kernel_problem(pb))
         terms = {k: out[:, i] for i, k in enumerate(kernel.TERMS) if k != "box"}
-        total = sum(self.weights.get(k, 0.0) * val for k, val in terms.items())
+        total = cast(NDArray, sum(self.weights.get(k, 0.0) * val for k, val in terms.items()))
         layout, state = pb.layout, pb.state
         phases, t, s = [], float(state.t), 0
         for j, leg in enumerate(layout.swing_leg):

@@ -55,18 +55,18 @@ class Trajectory:
     com_end: NDArray
     vel_end: NDArray
     height: NDArray
-    energy: NDArray
+    energy: NDArray | None  # None when evaluated with costs=False
     travel: NDArray
     footholds: NDArray
-    cop_margin: NDArray
-    pend_length: NDArray
-    dcm_margin: NDArray
+    cop_margin: NDArray | None  # None when evaluated with costs=False
+    pend_length: NDArray | None  # None when evaluated with costs=False
+    dcm_margin: NDArray | None  # None when evaluated with costs=False
     feet: NDArray
     region: NDArray
-    reach: NDArray
-    swing_speed: NDArray
-    hfe_excess: NDArray
-    swing_hfe: NDArray
+    reach: NDArray | None  # None when evaluated with costs=False
+    swing_speed: NDArray | None  # None when evaluated with costs=False
+    hfe_excess: NDArray | None  # None when evaluated with costs=False
+    swing_hfe: NDArray | None  # None when evaluated with costs=False
 
 
 def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:

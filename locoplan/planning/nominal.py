@@ -92,16 +92,17 @@ class NominalPlanner:
         x_ref = state.com.copy()
         for i in range(self.horizon):
             k = state.phase + i
-            leg, T = g.swing_leg(k), g.nominal_duration(k)
-            x_ref = x_ref + fwd * T
+            leg, dur = g.swing_leg(k), g.nominal_duration(k)
+            x_ref = x_ref + fwd * dur
             stance = {lg: f for lg, f in feet.items() if lg != leg}
-            foothold = self.foothold(leg, x_ref, state) if leg else None
+            foothold: NDArray | None = None
             after = dict(feet)
             if leg:
+                foothold = self.foothold(leg, x_ref, state)
                 after[leg] = foothold
             nxt = {lg: f for lg, f in after.items() if lg != g.swing_leg(k + 1)}
             legs.append(leg)
-            durations.append(T)
+            durations.append(dur)
             stances.append(stance)
             footholds.append(foothold)
             polys.append(support.safe_polygon(_xy(stance), _xy(nxt), self.margin))

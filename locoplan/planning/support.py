@@ -103,15 +103,17 @@ def project_inside(poly: NDArray, pt: NDArray) -> NDArray:
     lines = edge_lines(poly)
     if signed_distance(lines, pt) >= 0:
         return pt
-    best, bd = None, np.inf
+    best: NDArray | None = None
+    bd = np.inf
     p = np.asarray(poly, dtype=float)
     for a, b in zip(p, np.roll(p, -1, axis=0)):
         d = b - a
         s = np.clip(np.dot(pt - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
         q = a + s * d
-        dist = np.linalg.norm(pt - q)
+        dist = float(np.linalg.norm(pt - q))
         if dist < bd:
             best, bd = q, dist
+    assert best is not None  # a polygon has at least one edge
     return best
 
 

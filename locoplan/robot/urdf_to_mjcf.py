@@ -26,6 +26,22 @@ def _vec(s: str | None, n: int = 3) -> np.ndarray:
     return np.zeros(n) if s is None else np.array([float(v) for v in s.split()])
 
 
+def _find(el: ET.Element, tag: str) -> ET.Element:
+    """The child element ``tag`` of ``el``, which the URDF must have."""
+    found = el.find(tag)
+    if found is None:
+        raise ValueError(f"URDF: <{el.tag} name={el.get('name')!r}> has no <{tag}>")
+    return found
+
+
+def _attr(el: ET.Element, name: str) -> str:
+    """The attribute ``name`` of ``el``, which the URDF must have."""
+    value = el.get(name)
+    if value is None:
+        raise ValueError(f"URDF: <{el.tag}> has no attribute {name!r}")
+    return value
+
+
 def _fmt(a) -> str:
     return " ".join(f"{float(v):.10g}" for v in a)
 
@@ -37,21 +53,21 @@ def _quat(rpy: np.ndarray) -> np.ndarray:
 
 def convert(urdf_path: str) -> str:
     root = ET.parse(urdf_path).getroot()
-    links = {lk.get("name"): lk for lk in root.findall("link")}
+    links = {_attr(lk, "name"): lk for lk in root.findall("link")}
     joints = root.findall("joint")
     children: dict[str, list[ET.Element]] = {}
     for j in joints:
-        children.setdefault(j.find("parent").get("link"), []).append(j)
+        children.setdefault(_attr(_find(j, "parent"), "link"), []).append(j)
 
     def inertial(link: str, indent: str) -> str:
-        ine = links[link].find("inertial")
-        m = float(ine.find("mass").get("value"))
+        ine = _find(links[link], "inertial")
+        m = float(_attr(_find(ine, "mass"), "value"))
         if m <= 0:
             return ""
         o = ine.find("origin")
         pos = _vec(o.get("xyz") if o is not None else None)
         rpy = _vec(o.get("rpy") if o is not None else None)
-        i = ine.find("inertia").attrib
+        i = _find(ine, "inertia").attrib
         full = [float(i[k]) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")]
         quat = "" if not rpy.any() else f' quat="{_fmt(_quat(rpy))}"'
         return (
@@ -74,8 +90,8 @@ def convert(urdf_path: str) -> str:
         return ""
 
     def body(joint: ET.Element, indent: str) -> str:
-        child = joint.find("child").get("link")
-        o = joint.find("origin")
+        child = _attr(_find(joint, "child"), "link")
+        o = _find(joint, "origin")
         pos, rpy = _vec(o.get("xyz")), _vec(o.get("rpy"))
         if joint.get("type") == "fixed":  # the foot frame: a site and the foot sphere
             leg = child.split("_")[0]
@@ -86,13 +102,13 @@ def convert(urdf_path: str) -> str:
                 if leg in LEGS
                 else ""
             )
-        lim = joint.find("limit")
-        axis = _vec(joint.find("axis").get("xyz"))
+        lim = _find(joint, "limit")
+        axis = _vec(_find(joint, "axis").get("xyz"))
         out = f'{indent}<body name="{child}" pos="{_fmt(pos)}" quat="{_fmt(_quat(rpy))}">\n'
         out += inertial(child, indent + "  ")
         out += (
-            f'{indent}  <joint name="{joint.get("name")}" type="hinge" axis="{_fmt(axis)}" '
-            f'range="{float(lim.get("lower")):.10g} {float(lim.get("upper")):.10g}"/>\n'
+            f'{indent}  <joint name="{_attr(joint, "name")}" type="hinge" axis="{_fmt(axis)}" '
+            f'range="{float(_attr(lim, "lower")):.10g} {float(_attr(lim, "upper")):.10g}"/>\n'
         )
         out += geoms(child, indent + "  ")
         for j in children.get(child, []):
@@ -102,9 +118,9 @@ def convert(urdf_path: str) -> str:
     motors = []
     for j in joints:
         if j.get("type") == "revolute":
-            eff = float(j.find("limit").get("effort"))
+            eff = float(_attr(_find(j, "limit"), "effort"))
             motors.append(
-                f'    <motor name="{j.get("name").replace("_joint", "")}" joint="{j.get("name")}" '
+                f'    <motor name="{_attr(j, "name").replace("_joint", "")}" joint="{_attr(j, "name")}" '
                 f'ctrlrange="{-eff:.10g} {eff:.10g}"/>'
             )
     trunk = "trunk"
