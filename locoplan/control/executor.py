@@ -109,6 +109,13 @@ class PhaseExecutor:
     def contact_points(self) -> dict[str, NDArray]:
         return {k: v - np.array([0.0, 0.0, self.r]) for k, v in self.feet.items()}
 
+    @property
+    def active(self) -> Phase:
+        """The phase being executed (after the first start_phase)."""
+        if self.phase is None:
+            raise RuntimeError("PhaseExecutor: no phase started yet")
+        return self.phase
+
     def start_phase(self, phase: Phase, landed_leg: str | None) -> None:
         """Begin executing phase (its swing leg lifts now)."""
         self.phase = phase

@@ -149,12 +149,12 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         while reason is None:
             t = sim.time
             if t >= phase_end - 1e-9:
-                if ex.phase.index < 0:  # standing is over: take the settled feet as stance
+                if ex.active.index < 0:  # standing is over: take the settled feet as stance
                     for leg in robot.legs:
                         ex.touchdown(leg, obs.site_xpos[robot.leg_index[leg].site])
                         true_feet[leg] = d.site_xpos[robot.leg_index[leg].site].copy()
                         monitor.set_foot_reference(leg, true_feet[leg][2] - robot.foot_radius)
-                sw = ex.phase.swing_leg
+                sw = ex.active.swing_leg
                 if sw is not None and ex.touched_at is None and not late_reach:
                     late_reach = True  # not down yet: keep reaching for a bounded time
                     phase_end = t + ex.reach_time
@@ -167,7 +167,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                     contact = true_feet[sw] - [0, 0, robot.foot_radius]
                     touchdowns.append((sw, contact))
                     touchdown_t.append(t if ex.touched_at is None else float(ex.touched_at))
-                    foothold_err.append(float(np.linalg.norm(contact[:2] - ex.phase.foothold[:2])))
+                    planned = ex.active.foothold
+                    assert planned is not None  # a swing phase has a foothold
+                    foothold_err.append(float(np.linalg.norm(contact[:2] - planned[:2])))
                     landed = sw
                 else:
                     landed = None
@@ -184,6 +186,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                 planning_ms.append(plan.planning_ms)
                 ph = replace(plan.current, t_start=t)
                 if ph.swing_leg is not None:  # its lift-off ground and its planned foothold
+                    assert ph.foothold is not None  # a swing phase has a foothold
                     lift = true_feet.get(ph.swing_leg, ex.feet[ph.swing_leg])  # the truth
                     monitor.set_foot_reference(ph.swing_leg, lift[2] - robot.foot_radius,
                                                float(ph.foothold[2]))
@@ -210,11 +213,11 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["com"].append(com)
             log["feet"].append(d.site_xpos[sites])
             fc = monitor.foot_contacts(d)
-            sw = ex.phase.swing_leg
+            sw = ex.active.swing_leg
             if sw is not None and ex.touched_at is None:
                 if not fc[sw]:
                     ex.airborne = True
-                elif sim.time - ex.phase.t_start > early_frac * ex.phase.duration:
+                elif sim.time - ex.active.t_start > early_frac * ex.active.duration:
                     ex.early_touchdown(sim.time, obs.site_xpos[robot.leg_index[sw].site])
                     true_feet[sw] = d.site_xpos[robot.leg_index[sw].site].copy()
                     if late_reach:
