@@ -14,7 +14,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict
 
@@ -39,6 +39,7 @@ def _initialize(dirs: Sequence[Path]) -> Any:
     from hydra import initialize_config_dir, version
     from hydra._internal.hydra import Hydra
     from hydra._internal.utils import create_config_search_path
+    from hydra.core.config_search_path import SearchPathQuery
     from hydra.initialize import get_gh_backup
 
     class _InitializeConfigDirs(initialize_config_dir):
@@ -48,7 +49,7 @@ def _initialize(dirs: Sequence[Path]) -> Any:
             csp = create_config_search_path(search_path_dir=str(dirs[0]))
             previous = "main"
             for i, d in enumerate(dirs[1:], 1):
-                csp.append(f"locoplan-{i}", str(d), anchor=previous)
+                csp.append(f"locoplan-{i}", str(d), anchor=SearchPathQuery(previous, None))
                 previous = f"locoplan-{i}"
             Hydra.create_main_hydra2(task_name="app", config_search_path=csp)
 
@@ -272,7 +273,8 @@ def _merge_terrain_sidecar(cfg: DictConfig, override_keys: set[str]) -> None:
         return
     from locoplan.terrain.image import merge_keys, read_sidecar, resolve_path
 
-    terrain = OmegaConf.to_container(cfg.terrain, resolve=True)
+    # cfg.terrain is a DictConfig with str keys: its container is such a dict
+    terrain = cast(dict[str, Any], OmegaConf.to_container(cfg.terrain, resolve=True))
     path = resolve_path(terrain.get("path"))
     merged = merge_keys(terrain, read_sidecar(path), override_keys)
     merged["path"] = str(path)
@@ -288,6 +290,7 @@ def with_values(cfg: DictConfig, **dotted: Any) -> DictConfig:
         out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
     else:
         out = copy.deepcopy(cfg)
+    assert isinstance(out, DictConfig)  # created from a DictConfig's container
     OmegaConf.set_readonly(out, False)
     OmegaConf.set_struct(out, True)
     for k, v in dotted.items():
@@ -298,8 +301,9 @@ def with_values(cfg: DictConfig, **dotted: Any) -> DictConfig:
 
 def _has_interpolation(node: Any) -> bool:
     if isinstance(node, DictConfig):
-        return any(OmegaConf.is_interpolation(node, k) or _has_interpolation(node._get_node(k))
-                   for k in node)
+        # omegaconf annotates the key as int | str; it takes any DictConfig key
+        return any(OmegaConf.is_interpolation(node, k)  # type: ignore[arg-type]
+                   or _has_interpolation(node._get_node(k)) for k in node)
     if isinstance(node, ListConfig):
         return any(OmegaConf.is_interpolation(node, i) or _has_interpolation(node._get_node(i))
                    for i in range(len(node)))
@@ -313,6 +317,8 @@ def to_yaml(cfg: DictConfig) -> str:
 def load_yaml(path: str) -> DictConfig:
     """Read a resolved config written by :func:`to_yaml` (read-only)."""
     cfg = OmegaConf.load(path)
+    if not isinstance(cfg, DictConfig):
+        raise ConfigError(path, "expected a YAML mapping (a config written by locoplan)")
     OmegaConf.set_readonly(cfg, True)
     OmegaConf.set_struct(cfg, True)
     return cfg

@@ -17,7 +17,7 @@ import sys
 from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, TextIO, cast
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -87,7 +87,7 @@ class SweepSummary:
 def _container(cfg: DictConfig) -> dict[str, Any]:
     data = OmegaConf.to_container(cfg, resolve=True)
     assert isinstance(data, dict)
-    return data
+    return cast(dict[str, Any], data)  # a DictConfig's keys are str
 
 
 def _seed_configs(point_overrides: Sequence[str], seeds: int,
