@@ -27,8 +27,15 @@ class Backend(str, Enum):
     ray = "ray"
 
 
-Keep = Enum("Keep", {k: k for k in KEEP}, type=str)
-"""``--keep``'s choices (executors.KEEP)."""
+class Keep(str, Enum):
+    """``--keep``'s choices (executors.KEEP; spelled out so that a type checker sees them)."""
+
+    failures = "failures"
+    all = "all"
+    none = "none"
+
+
+assert tuple(k.value for k in Keep) == KEEP, "Keep must list executors.KEEP"
 
 
 def _shipped_presets() -> list[str]:
