@@ -231,9 +231,10 @@ def bench(
         }
         try:
             from locoplan.bench import bench_planners, sweep_scaling
+            have_bench = True
         except ImportError:
-            bench_planners = None
-        if bench_planners is not None:
+            have_bench = False
+        if have_bench:
             planners = bench_planners()
             c = planners["coupled"]
             res.update(objective_evals_per_s=c["objective_evals_per_s"],

@@ -60,7 +60,7 @@ class Scenario:
             hm = build_heightmap(cfg.terrain, self.rng, set(cfg.terrain.keys()))
             return hm, self.rng.bit_generator.state
 
-        keys = (None, None, None)
+        keys: tuple[tuple[str, ...] | None, ...] = (None, None, None)
         if parts is not None:  # each config serialised once
             terrain_key, robot_key = _key(cfg.terrain, int(cfg.seed)), _key(cfg.robot)
             keys = (("terrain", terrain_key), ("robot", robot_key),

@@ -99,6 +99,8 @@ def build_force_qp(
     P[np.diag_indices_from(P)] += 2.0 * reg
     c = -2.0 * A.T @ (S * b)
     if G is None:
+        if normals is None:
+            raise ValueError("force QP: give the foot normals or their cone rows G")
         G = cone_rows(normals, mu)
     h_l = np.full((n, 5), -np.inf)
     h_u = np.zeros((n, 5))

@@ -97,7 +97,8 @@ def _forked_worker(spec: dict[str, Any], log_path: str, env: dict[str, str], cwd
     alive = getattr(forkserver._forkserver, "_forkserver_alive_fd", None)
     if alive is not None:
         os.close(alive)
-        forkserver._forkserver._forkserver_alive_fd = None
+        # a private attribute, absent from typeshed (read with getattr above)
+        forkserver._forkserver._forkserver_alive_fd = None  # type: ignore[attr-defined]
     os.environ.clear()
     os.environ.update(env)
     os.chdir(cwd)

@@ -26,7 +26,7 @@ import re
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -360,8 +360,8 @@ def side_figure(data: TrialData, heightmap: HeightMap, fall_angle: float | None 
     ax_x.plot(com[:, 0], com[:, 2], "-", color="black", lw=1.5, label="CoM")
     for ax, along_x in ((ax_x, True), (ax_f, False)):
         for i, leg in enumerate(legs):
-            p = [(f["x"] if along_x else f["t"], f["z"]) for f in fh if f.get("leg") == leg]
-            p = np.array(p, dtype=float).reshape(-1, 2)
+            pairs = [(f["x"] if along_x else f["t"], f["z"]) for f in fh if f.get("leg") == leg]
+            p = np.array(pairs, dtype=float).reshape(-1, 2)
             ax.plot(p[:, 0], p[:, 1], "x", color=_colour(i), ms=6, mew=1.5)
             sel = [j for j, lg in enumerate(td_leg) if lg == leg]
             a = np.column_stack([td_pos[sel, 0] if along_x else td_t[sel], td_pos[sel, 2]])
@@ -429,7 +429,8 @@ def load_seen_map(folder: Path) -> HeightMap | None:
     try:
         with np.load(path) as f:
             return HeightMap(z=f["z"], resolution=float(f["resolution"]),
-                             origin=tuple(float(v) for v in f["origin"]), name="seen")
+                             origin=cast(tuple[float, float], tuple(float(v) for v in f["origin"])),
+                             name="seen")
     except (OSError, ValueError, KeyError) as exc:
         raise LocoplanError(str(path), f"expected the npz a trial with map errors writes: {exc}"
                             ) from None

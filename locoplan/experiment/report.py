@@ -167,7 +167,7 @@ def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     paths = []
-    numeric = [k for k in grid_keys if _numeric(summary, k)]
+    numeric: list[str | None] = [k for k in grid_keys if _numeric(summary, k)]
     for key in numeric or [None]:
         fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(10, 4))
         others = [k for k in grid_keys if k != key]

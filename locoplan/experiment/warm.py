@@ -15,14 +15,17 @@ def warm() -> bool:
 
         from locoplan.config import compose_config
         from locoplan.planning import kernel
+        from locoplan.planning.coupled import CoupledPlanner
         from locoplan.planning.rollout import start_state
         from locoplan.scenario import Scenario
 
         cfg = compose_config(["terrain=flat", "planner=coupled"])
         sc = Scenario(cfg)
+        planner = sc.planner
+        assert isinstance(planner, CoupledPlanner)  # planner=coupled
         state = start_state(sc.robot, sc.heightmap, sc.gait, float(cfg.planner.stability_margin))
-        pb = sc.planner.problem(state)
-        kernel.objective(pb.u0[None, :], np.zeros(1), sc.planner.kernel_problem(pb))
+        pb = planner.problem(state)
+        kernel.objective(pb.u0[None, :], np.zeros(1), planner.kernel_problem(pb))
         return True
     except Exception:  # noqa: BLE001 -- see the module docstring
         return False

@@ -104,6 +104,7 @@ class StateErrorParams:
         drift = [_number(block, where, f"{n}_drift", 0.0, u[:-1] + "/sqrt(s)]")
                  for n, u in zip(q, units)]
         rate = _vector(block, where, "pos_drift_rate", 3, "[m/s]", [0.0, 0.0, 0.0])
+        assert rate is not None  # it has a default
         return cls(np.array(noise), np.array(drift), rate)
 
 
@@ -261,6 +262,7 @@ class StateSensor:
         self._n += 1
 
         de = self.d_est
+        assert de is not None  # made when active
         de.time = t
         qpos, qpos_est, qvel_est = d.qpos, self._qpos_est, self._qvel_est
         qpos_est[:] = qpos

@@ -38,9 +38,9 @@ def plan_record(plans: list[PhasePlan], extra: dict[str, Any] | None = None) -> 
             cop.append([float(t), *map(float, ph.cop(t))])
     if plans:
         last = plans[-1].current
-        x, _, p = last.end()
-        com.append([last.t_end, *map(float, x)])
-        cop.append([last.t_end, *map(float, p)])
+        com_end, _, cop_end = last.end()
+        com.append([last.t_end, *map(float, com_end)])
+        cop.append([last.t_end, *map(float, cop_end)])
     out: dict[str, Any] = {
         "footholds": footholds,
         "planning_ms": [float(p.planning_ms) for p in plans],

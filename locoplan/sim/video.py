@@ -137,7 +137,7 @@ def render_video(
     cam = _camera(m, track_body)
     idx = frame_indices(times, fps)
     tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
-    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*FOURCC), fps, (width, height))
+    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter.fourcc(*FOURCC), fps, (width, height))
     try:
         if not writer.isOpened():
             raise RuntimeError(f"OpenCV cannot open a '{FOURCC}' video writer for {tmp}")

@@ -65,7 +65,7 @@ def build_heightmap(terrain_cfg: Any, rng: np.random.Generator,
     name = cfg.get("name")
     if name == "image":
         hm = image(cfg, rng, explicit_keys)
-    elif name in GENERATORS:
+    elif isinstance(name, str) and name in GENERATORS:
         hm = GENERATORS[name](cfg, rng)
     else:
         raise TerrainError(f"terrain.name {name!r}", "expected one of "

@@ -138,7 +138,8 @@ class CostMap:
         border = cv2.BORDER_REPLICATE
         mean = cv2.boxFilter(z, cv2.CV_32F, (k, k), borderType=border)
         mean_sq = cv2.sqrBoxFilter(z, cv2.CV_32F, (k, k), borderType=border)
-        mean_sq -= mean * mean
+        # cv2's stubs type its results as integer | floating arrays; these are float32
+        mean_sq -= mean * mean  # type: ignore[arg-type]
         np.maximum(mean_sq, 0.0, out=mean_sq)
         dev = np.sqrt(mean_sq, out=mean_sq)
 
@@ -161,7 +162,8 @@ class CostMap:
         if w_sum > 0:
             for f in FEATURES:
                 if w[f] > 0:
-                    total = cv2.scaleAdd(self.mapped[f], w[f] / w_sum, total)
+                    total = cv2.scaleAdd(  # type: ignore[assignment]  # float32 (cv2 stub: any)
+                        self.mapped[f], w[f] / w_sum, total)
         np.clip(total, 0.0, 1.0, out=total)
         if hm.hole_below is not None:
             self.holes = hm.z < hm.hole_below

@@ -52,7 +52,8 @@ def grid(x_min: float, x_max: float, y_min: float, y_max: float, res: float,
     if nx * ny > 25_000_000:
         raise TerrainError(v.key("resolution"), f"expected a map of at most 25 million cells, got "
                            f"{nx} x {ny} at {res} m/cell")
-    return x_min + np.arange(nx) * res, y_min + np.arange(ny) * res
+    return (np.asarray(x_min + np.arange(nx) * res, np.float64),
+            np.asarray(y_min + np.arange(ny) * res, np.float64))
 
 
 def profile_map(cfg: Mapping[str, Any], profile: Callable[[FloatArray], FloatArray],

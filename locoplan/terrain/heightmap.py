@@ -117,11 +117,11 @@ class HeightMap:
 
     def xs(self) -> FloatArray:
         """x of every column [m], shape ``(nx,)``."""
-        return self.origin[0] + np.arange(self.shape[1]) * self.resolution
+        return np.asarray(self.origin[0] + np.arange(self.shape[1]) * self.resolution, np.float64)
 
     def ys(self) -> FloatArray:
         """y of every row [m], shape ``(ny,)``."""
-        return self.origin[1] + np.arange(self.shape[0]) * self.resolution
+        return np.asarray(self.origin[1] + np.arange(self.shape[0]) * self.resolution, np.float64)
 
     def contains(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.bool_]:
         """True where ``(x, y)`` [m] lies on the map (borders included)."""

@@ -186,7 +186,8 @@ def read_heights(path: Path, z_min: float, z_max: float) -> np.ndarray:
         raise TerrainError(what, f"expected an 8- or 16-bit image, got {img.dtype}")
     if not z_max > z_min:
         raise TerrainError(f"{v.key('z_max')} {z_max}", f"expected z_max > z_min ({z_min})")
-    p_max = float(np.iinfo(img.dtype).max)
+    # uint8 or uint16 (checked above); cv2's stubs type an image's dtype as integer | floating
+    p_max = float(np.iinfo(img.dtype).max)  # type: ignore[type-var]
     return z_min + img.astype(np.float64) * ((z_max - z_min) / p_max)
 
 
@@ -279,4 +280,4 @@ def image(cfg: Mapping[str, Any], rng: np.random.Generator,
                    hole_below=None, name=f"image:{path.name}")
     if hole is None:
         hole = derive_hole_below(hm, depth)
-    return replace(hm, hole_below=None if hole == "none" else hole)
+    return replace(hm, hole_below=None if isinstance(hole, str) else hole)  # str: "none"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from locoplan.terrain.costmap import CostMap
 
@@ -27,7 +28,7 @@ def write_terrain_picture(costmap: CostMap, path: str | Path, *, dpi: int = 110)
     fig = Figure(figsize=(width, max(2.5, width / 2 * aspect + 1.2)), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, 2, sharex=True, sharey=True)
-    panels = ((hm.z, "terrain", "height [m]", {"cmap": "terrain"}),
+    panels: tuple[tuple[Any, str, str, dict[str, Any]], ...] = ((hm.z, "terrain", "height [m]", {"cmap": "terrain"}),
               (costmap.total, "cost map (0 safe, 1 worst)", "cost [-]",
                {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
     for ax, (grid, title, label, kw) in zip(axes, panels):
