@@ -68,7 +68,7 @@ def _cost_vs_evaluations(overrides: list[str], plans: list, n_states: int = 6) -
         ev = np.array([h[0] for h in res.history])
         f = np.array([h[1] for h in res.history])
         curves.append([f[ev <= c][-1] for c in CHECKPOINTS])
-    return {c: float(v) for c, v in zip(CHECKPOINTS, np.mean(curves, axis=0))}
+    return {c: float(v) for c, v in zip(CHECKPOINTS, np.mean(curves, axis=0), strict=True)}
 
 
 def objective_throughput(overrides: list[str], plans: list, seconds: float = 1.0

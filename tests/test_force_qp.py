@@ -22,7 +22,7 @@ def _solve(b, feet=FEET, normals=None, reg=1e-6):
 def _net_wrench(f, feet):
     """Independent of wrench_matrix: sum of forces and of moments r x f about the CoM."""
     force = f.sum(axis=0)
-    moment = sum(np.cross(p - COM, fi) for p, fi in zip(feet, f))
+    moment = sum(np.cross(p - COM, fi) for p, fi in zip(feet, f, strict=True))
     return np.concatenate([force, moment])
 
 

@@ -105,14 +105,14 @@ def test_same_seed_gives_the_same_plan(planner):
         return out
 
     a, b, c = plans(3), plans(3), plans(4)
-    for pa, pb in zip(a, b):
+    for pa, pb in zip(a, b, strict=True):
         assert pa.cost == pb.cost
-        for qa, qb in zip(pa.phases, pb.phases):
+        for qa, qb in zip(pa.phases, pb.phases, strict=True):
             assert qa.duration == qb.duration
             np.testing.assert_array_equal(qa.cop_shift, qb.cop_shift)
             if qa.foothold is not None:
                 np.testing.assert_array_equal(qa.foothold, qb.foothold)
-    assert any(pa.cost != pc.cost for pa, pc in zip(a, c))
+    assert any(pa.cost != pc.cost for pa, pc in zip(a, c, strict=False))
 
 
 def test_coupled_footholds_stay_on_stones_for_one_seed():

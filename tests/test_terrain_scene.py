@@ -31,7 +31,7 @@ def ray_heights(hm, x, y, **kw):
     top = float(hm.z.max()) + 1.0
     gid = np.zeros(1, np.int32)
     out = []
-    for xi, yi in zip(x, y):
+    for xi, yi in zip(x, y, strict=True):
         dist = mujoco.mj_ray(m, d, np.array([xi, yi, top]), np.array([0.0, 0.0, -1.0]), None, 1,
                              -1, gid)
         assert gid[0] == 0, "the ray hits the terrain geom"

@@ -89,7 +89,7 @@ def test_the_touchdowns_logged_are_where_the_feet_were_then(kept):
     assert list(tr["touchdown_leg"]) == [f["leg"] for f in plan[:n]]
     assert np.all(np.diff(tr["touchdown_time"]) > 0)
     legs = list(tr["legs"])
-    for when, leg, pos in zip(tr["touchdown_time"], tr["touchdown_leg"], tr["touchdown_pos"]):
+    for when, leg, pos in zip(tr["touchdown_time"], tr["touchdown_leg"], tr["touchdown_pos"], strict=True):
         i = int(np.argmin(np.abs(t - when)))
         assert abs(t[i] - when) < 0.01
         foot = feet[i, legs.index(leg)]

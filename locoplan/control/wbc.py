@@ -177,7 +177,7 @@ class WholeBodyController:
                 self.stats.qp_failures += 1
                 f = np.tile([0.0, 0.0, self.mass * GRAVITY / len(stance)], (len(stance), 1))
             F[stance] = f
-            self.last_forces = dict(zip(names, f))
+            self.last_forces = dict(zip(names, f, strict=True))
         else:
             self.last_forces = {}
         pos_d = np.array([ref.feet_pos[leg] for leg in legs])

@@ -286,7 +286,7 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
     td_leg = [str(v) for v in data.traj["touchdown_leg"]]
     td_pos = np.asarray(data.traj["touchdown_pos"], float).reshape(-1, 3)
     end = end_mark(data)
-    for ax, (hm, grid, title, label, kw) in zip(axes, panels):
+    for ax, (hm, grid, title, label, kw) in zip(axes, panels, strict=True):
         sub, ext = _crop(hm, grid, win)
         im = ax.imshow(sub, origin="lower", extent=ext, interpolation="nearest", **kw)
         cax = ax.inset_axes((1.015, 0.0, 0.02, 1.0))

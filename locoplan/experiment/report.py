@@ -186,7 +186,7 @@ def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
             drawn = kind(x, g["success_rate"], yerr=err, label=label, **opts)
             if key is None:  # successes of trials, above the interval
                 ax_s.bar_label(drawn, labels=[f"{int(k)}/{int(n)}" for k, n in
-                                              zip(g["successes"], g["trials"])],
+                                              zip(g["successes"], g["trials"], strict=True)],
                                padding=2, fontsize=8)
             speed = 100 * g["mean_velocity_mps"]
             if key is None:  # a planner without successes keeps its place on the axis, marked

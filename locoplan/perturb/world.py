@@ -100,9 +100,9 @@ class StateErrorParams:
         q, units = cls.QUANTITIES, cls.UNITS
         keys = {f"{n}_noise" for n in q} | {f"{n}_drift" for n in q} | {"pos_drift_rate"}
         _known(block, where, keys)
-        noise = [_number(block, where, f"{n}_noise", 0.0, u) for n, u in zip(q, units)]
+        noise = [_number(block, where, f"{n}_noise", 0.0, u) for n, u in zip(q, units, strict=True)]
         drift = [_number(block, where, f"{n}_drift", 0.0, u[:-1] + "/sqrt(s)]")
-                 for n, u in zip(q, units)]
+                 for n, u in zip(q, units, strict=True)]
         rate = _vector(block, where, "pos_drift_rate", 3, "[m/s]", [0.0, 0.0, 0.0])
         assert rate is not None  # it has a default
         return cls(np.array(noise), np.array(drift), rate)
@@ -286,7 +286,7 @@ class StateSensor:
         """RMS over the observations of each error's norm: pos [m], rot [rad], linvel [m/s],
         angvel [rad/s] (zeros when off)."""
         rms = np.sqrt(self._sq / self._n) if self._n else np.zeros(4)
-        return {f"{q}_rms": float(v) for q, v in zip(StateErrorParams.QUANTITIES, rms)}
+        return {f"{q}_rms": float(v) for q, v in zip(StateErrorParams.QUANTITIES, rms, strict=True)}
 
 
 # -- actuation -------------------------------------------------------------------------------

@@ -106,7 +106,7 @@ def project_inside(poly: NDArray, pt: NDArray) -> NDArray:
     best: NDArray | None = None
     bd = np.inf
     p = np.asarray(poly, dtype=float)
-    for a, b in zip(p, np.roll(p, -1, axis=0)):
+    for a, b in zip(p, np.roll(p, -1, axis=0), strict=True):
         d = b - a
         s = np.clip(np.dot(pt - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
         q = a + s * d

@@ -31,7 +31,7 @@ def write_terrain_picture(costmap: CostMap, path: str | Path, *, dpi: int = 110)
     panels: tuple[tuple[Any, str, str, dict[str, Any]], ...] = ((hm.z, "terrain", "height [m]", {"cmap": "terrain"}),
               (costmap.total, "cost map (0 safe, 1 worst)", "cost [-]",
                {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
-    for ax, (grid, title, label, kw) in zip(axes, panels):
+    for ax, (grid, title, label, kw) in zip(axes, panels, strict=True):
         im = ax.imshow(grid, origin="lower", extent=extent, interpolation="nearest", **kw)
         fig.colorbar(im, ax=ax, label=label, shrink=0.9)
         sx, sy = hm.start
