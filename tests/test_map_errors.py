@@ -51,7 +51,7 @@ def test_shipped_none_lists_every_model_off():
     shipped scenario's perceived map is the true one itself."""
     block = yaml.safe_load((configs_dir() / "errors" / "none.yaml").read_text())["map"]
     assert MapErrors.from_config(block) == MapErrors()
-    assert set(block) == {f for f in MapErrors.__dataclass_fields__}
+    assert set(block) == set(MapErrors.__dataclass_fields__)
     from locoplan.experiment.trial import Scenario
 
     sc = Scenario(compose_config(["terrain=flat"]))
@@ -82,7 +82,8 @@ def test_offset_moves_a_step_edge_by_dx_dy_and_raises_it_by_dz():
     row = hm.shape[0] // 2
     assert edge_x(hm, row) == pytest.approx(1.0)
     assert edge_x(pm.heightmap, row) == pytest.approx(1.06)
-    assert pm.heightmap.z.min() == pytest.approx(0.02) and pm.heightmap.z.max() == pytest.approx(0.12)
+    assert pm.heightmap.z.min() == pytest.approx(0.02)
+    assert pm.heightmap.z.max() == pytest.approx(0.12)
     assert pm.costmap is not pm.true_costmap  # the cost map follows the perceived heights
     def peak_x(cm):
         return float(cm.heightmap.xs()[np.argmax(cm.total[row])])

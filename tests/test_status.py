@@ -24,7 +24,7 @@ def test_members_are_their_strings_in_every_output():
     assert buf.getvalue().strip() == "ok,stepped_in_gap"
     # jsonable hands YAML plain strings (safe_dump refuses a str subclass)
     assert yaml.safe_dump(store.jsonable(rec)) == "reason: stepped_in_gap\nstatus: ok\n"
-    assert "fell" == Reason.FELL and {"fell": 1}[Reason.FELL] == 1  # records read from disk
+    assert Reason.FELL == "fell" and {"fell": 1}[Reason.FELL] == 1  # records read from disk
 
 
 def test_report_columns_follow_the_reasons():

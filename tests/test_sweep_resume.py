@@ -140,7 +140,7 @@ def wait_for_gated(proc, out: Path, log: Path) -> list:
     for _ in range(3000):
         gated_running = [t for t in started(log) if t[2] >= 2]
         csv_rows = len(table(out)) if (out / "trials.csv").exists() else 0
-        if (len(finished(out)) == 4 and csv_rows == 4 and len(gated_running) == 2
+        if ((len(finished(out)) == 4 and csv_rows == 4 and len(gated_running) == 2)
                 or proc.poll() is not None):
             break
         time.sleep(0.01)

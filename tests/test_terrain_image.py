@@ -299,7 +299,7 @@ def test_max_pixels_is_a_config_value_and_the_limit_is_inclusive(tmp_path):
     assert load(path, max_pixels=H * W).z.shape == (H, W)
     with pytest.raises(TerrainError, match=f"at most {H * W - 1} pixels"):
         load(path, max_pixels=H * W - 1)
-    with pytest.raises(TerrainError, match="terrain.max_pixels"):
+    with pytest.raises(TerrainError, match=r"terrain\.max_pixels"):
         load(path, max_pixels=0)
 
 

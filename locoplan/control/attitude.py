@@ -21,7 +21,7 @@ from locoplan.planning.cart_table import GRAVITY
 
 def max_angular_acceleration(inertia: NDArray, mass: float, margin: float) -> NDArray:
     """(roll, pitch) bounds [rad/s^2] of the flywheel model for stability margin r [m]."""
-    I = np.asarray(inertia, dtype=float)
+    I = np.asarray(inertia, dtype=float)  # noqa: E741 -- the inertia tensor's usual symbol
     return np.array([margin * mass * GRAVITY / I[0, 0], margin * mass * GRAVITY / I[1, 1]])
 
 

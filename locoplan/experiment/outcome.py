@@ -275,7 +275,7 @@ class OutcomeMonitor:
 
     def foot_contacts(self, d: mujoco.MjData) -> dict[str, bool]:
         """Which feet touch the terrain now."""
-        out = {leg: False for leg in self.robot.legs}
+        out = dict.fromkeys(self.robot.legs, False)
         c = d.contact
         for i in range(d.ncon):
             g1, g2 = int(c.geom1[i]), int(c.geom2[i])

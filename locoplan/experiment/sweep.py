@@ -8,6 +8,7 @@ isolated workers (executors.py) and record each one as it ends.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import functools
 import inspect
@@ -289,10 +290,9 @@ def run_sweep(
                 store.write_trials_csv(out, records.values(), grid.swept_keys)
         except BaseException:
             _stop(outcomes, bar)
-            try:  # the table of what finished, if the disk takes it; the first error is said
+            # the table of what finished, if the disk takes it; the first error is said
+            with contextlib.suppress(LocoplanError):
                 store.write_trials_csv(out, store.load_records(out), grid.swept_keys)
-            except LocoplanError:
-                pass
             raise
         _stop(outcomes, bar)
         store.write_trials_csv(out, store.load_records(out), grid.swept_keys)
