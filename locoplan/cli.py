@@ -1,4 +1,7 @@
-"""The locoplan command line: plan, show, sweep, report, bench. Thin: parse, compose, call, print."""
+"""The locoplan command line: plan, show, sweep, report, bench.
+
+Thin: parse, compose, call, print.
+"""
 
 from __future__ import annotations
 

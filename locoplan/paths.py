@@ -2,8 +2,8 @@
 
 Configs are searched, first match wins, in: every folder of ``$LOCOPLAN_CONFIG_DIR`` (separated
 by ``os.pathsep``), then ``configs/`` in the working directory when it holds a config group
-folder, then the configs shipped with locoplan. Relative terrain files are searched in the working directory, then in
-``terrains/`` there, then in the shipped ``terrains/``.
+folder, then the configs shipped with locoplan. Relative terrain files are searched in the working
+directory, then in ``terrains/`` there, then in the shipped ``terrains/``.
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ HERE = Path(__file__).resolve().parent
 FILE = str(HERE / "sweep_trials.py")
 REASONS_FAIL = ("fell", "stepped_in_gap", "timeout")
 # Environment variables read by the stand-ins (set by the tests; inherited by the workers).
-ENV_LOG = "LOCOPLAN_TEST_TRIAL_LOG"      # file: one line per trial start ("<planner> <width> <seed>")
+ENV_LOG = "LOCOPLAN_TEST_TRIAL_LOG"      # file: a line per trial start: <planner> <width> <seed>
 ENV_GATE = "LOCOPLAN_TEST_GATE"          # file: gated trials wait until it exists
 ENV_GATE_SEED = "LOCOPLAN_TEST_GATE_SEED"  # seeds >= this are gated
 

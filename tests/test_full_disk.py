@@ -71,7 +71,8 @@ def test_the_atomic_writer_fsyncs_before_it_renames(tmp_path, monkeypatch):
     calls = []
     real_fsync, real_replace = os.fsync, os.replace
     monkeypatch.setattr(os, "fsync", lambda fd: (calls.append("fsync"), real_fsync(fd))[1])
-    monkeypatch.setattr(os, "replace", lambda a, b: (calls.append("replace"), real_replace(a, b))[1])
+    monkeypatch.setattr(os, "replace",
+                        lambda a, b: (calls.append("replace"), real_replace(a, b))[1])
     from locoplan.planning import plan_io  # the second writer, which had no fsync
 
     plan_io.write_plan_json(tmp_path / "plan.json", [])

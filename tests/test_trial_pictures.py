@@ -89,7 +89,8 @@ def test_the_touchdowns_logged_are_where_the_feet_were_then(kept):
     assert list(tr["touchdown_leg"]) == [f["leg"] for f in plan[:n]]
     assert np.all(np.diff(tr["touchdown_time"]) > 0)
     legs = list(tr["legs"])
-    for when, leg, pos in zip(tr["touchdown_time"], tr["touchdown_leg"], tr["touchdown_pos"], strict=True):
+    for when, leg, pos in zip(tr["touchdown_time"], tr["touchdown_leg"], tr["touchdown_pos"],
+                              strict=True):
         i = int(np.argmin(np.abs(t - when)))
         assert abs(t[i] - when) < 0.01
         foot = feet[i, legs.index(leg)]
@@ -156,7 +157,8 @@ def test_the_point_a_detail_names_is_marked_and_in_the_window():
 
 def test_roll_and_pitch_of_known_rotations():
     a, b = 0.3, -0.2
-    q = np.array([[math.cos(a / 2), math.sin(a / 2), 0, 0], [math.cos(b / 2), 0, math.sin(b / 2), 0]])
+    q = np.array([[math.cos(a / 2), math.sin(a / 2), 0, 0],
+                  [math.cos(b / 2), 0, math.sin(b / 2), 0]])
     roll, pitch = roll_pitch(q)
     np.testing.assert_allclose(roll, [a, 0.0], atol=1e-12)
     np.testing.assert_allclose(pitch, [0.0, b], atol=1e-12)

@@ -40,7 +40,8 @@ def tangent_basis(normals: NDArray) -> tuple[NDArray, NDArray]:
     t1 = np.where(use_x[:, None], np.stack([0 * nx, nz, -ny], 1), np.stack([-nz, 0 * nx, nx], 1))
     t1 /= np.sqrt((t1 * t1).sum(axis=1, keepdims=True))
     t2 = np.stack(
-        [ny * t1[:, 2] - nz * t1[:, 1], nz * t1[:, 0] - nx * t1[:, 2], nx * t1[:, 1] - ny * t1[:, 0]],
+        [ny * t1[:, 2] - nz * t1[:, 1], nz * t1[:, 0] - nx * t1[:, 2],
+         nx * t1[:, 1] - ny * t1[:, 0]],
         1,
     )
     return t1, t2

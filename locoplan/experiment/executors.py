@@ -190,7 +190,8 @@ def resolve_trial_fn(spec: str) -> Callable[..., Any]:
 
             module = importlib.import_module(mod_name)
     except Exception as exc:  # noqa: BLE001 -- any import failure is the user's to see
-        raise SweepError(f"--trial-fn {spec}", f"cannot import: {type(exc).__name__}: {exc}") from None
+        raise SweepError(f"--trial-fn {spec}",
+                         f"cannot import: {type(exc).__name__}: {exc}") from None
     fn = getattr(module, fn_name, None)
     if not callable(fn):
         raise SweepError(f"--trial-fn {spec}", f"'{mod_name}' has no function '{fn_name}'")
@@ -257,7 +258,8 @@ def worker_main(spec: dict[str, Any]) -> None:
     except (Exception, SystemExit) as exc:  # noqa: BLE001 -- a trial that raises is recorded
         lines = traceback.format_exc().rstrip().splitlines()
         msg = " ".join(f"{type(exc).__name__}: {exc}".split())
-        out = {"status": Status.ERROR, "error": msg, "traceback": "\n".join(lines[-TRACEBACK_LINES:])}
+        out = {"status": Status.ERROR, "error": msg,
+               "traceback": "\n".join(lines[-TRACEBACK_LINES:])}
     atomic_write_text(Path(spec["result"]), json.dumps(jsonable(out), allow_nan=False))
 
 
@@ -287,8 +289,9 @@ def _classify(rc: int, timed_out: bool, result: dict | None, log: str,
                 "error": result.get("error", ""), "traceback": result.get("traceback", "")}
     if rc < 0:
         name = signal.Signals(-rc).name if -rc in signal.valid_signals() else str(-rc)
-        return {"status": Status.CRASHED, "success": False, "reason": Reason.CRASHED, "signal": name,
-                "exit_code": rc, "error": f"worker died by signal {name}", "traceback": log_tail}
+        return {"status": Status.CRASHED, "success": False, "reason": Reason.CRASHED,
+                "signal": name, "exit_code": rc, "error": f"worker died by signal {name}",
+                "traceback": log_tail}
     return {"status": Status.CRASHED, "success": False, "reason": Reason.CRASHED, "signal": None,
             "exit_code": rc, "error": f"worker exited with code {rc} without a result",
             "traceback": log_tail}

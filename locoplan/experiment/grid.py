@@ -1,8 +1,8 @@
 """Expand Hydra-style sweep overrides into a grid of trial points, and read sweep presets.
 
-``planner=coupled,decoupled terrain.gap_width=0.10,0.20`` is a 2 x 2 grid; every point runs with seeds
-0..K-1. Parsing uses Hydra's own override parser, so quoting (``key='a,b'``), ``choice(...)`` and
-``range(start, stop[, step])`` behave exactly as in ``hydra --multirun``.
+``planner=coupled,decoupled terrain.gap_width=0.10,0.20`` is a 2 x 2 grid; every point runs with
+seeds 0..K-1. Parsing uses Hydra's own override parser, so quoting (``key='a,b'``), ``choice(...)``
+and ``range(start, stop[, step])`` behave exactly as in ``hydra --multirun``.
 """
 
 from __future__ import annotations
@@ -151,7 +151,8 @@ def load_preset(name: str) -> Preset:
 
 
 def merge_overrides(preset: Sequence[str], extra: Sequence[str]) -> list[str]:
-    """Preset overrides with command-line ones appended; a command-line key replaces the preset's."""
+    """Preset overrides with command-line ones appended; a command-line key replaces the
+    preset's."""
     def key(o: str) -> str:
         return o.split("=", 1)[0].lstrip("+~")
 

@@ -9,11 +9,11 @@ trials it keeps (``sweep --keep``) from the same data.
   :data:`VIEW_MARGIN`), from above: the terrain's heights and its cost map, planned footholds
   (x), actual touch-downs (o), the feet's and the CoM's paths, a red star where the trial
   ended (the CoM) and a red X at the point its detail names (the foot in a gap, ...), titled
-  with the reason and the detail. :func:`top_figure` takes an optional second height map (``seen_map``, e.g. the
-  map a planner saw through a map-error model), drawn as a panel beside the true one.
-- ``side.png``: against x, the terrain profile under the CoM path and under each foot's track,
-  the CoM and the soles' heights, planned and actual touch-downs; against time, the CoM height,
-  each sole's height with planned (x) and actual (o) touch-downs, trunk roll and pitch.
+  with the reason and the detail. :func:`top_figure` takes an optional second height map
+  (``seen_map``, e.g. the map a planner saw through a map-error model), drawn as a panel beside the
+true one. - ``side.png``: against x, the terrain profile under the CoM path and under each foot's
+  track, the CoM and the soles' heights, planned and actual touch-downs; against time, the CoM
+  height, each sole's height with planned (x) and actual (o) touch-downs, trunk roll and pitch.
 
 Matplotlib's object API (no pyplot, no global state): safe in sweep workers.
 """

@@ -5,8 +5,8 @@ simulator's state as the controller reads it (state estimation is out of scope: 
 with errors.state on the truth plus seeded noise and drift, locoplan/perturb/world.py), the
 executor turns the first phase into references at the control rate, the whole-body controller
 turns them into torques (through errors.actuation's delay, noise and motor lag when on), MuJoCo
-steps at 1 kHz (errors.world's pushes on the trunk, its drawn friction); at the phase end the swing foot's touch-down is
-recorded and the planner replans.
+steps at 1 kHz (errors.world's pushes on the trunk, its drawn friction); at the phase end the swing
+foot's touch-down is recorded and the planner replans.
 
 Map errors (``errors.map``, locoplan/perturb/map.py): the planner, its cost map, the
 executor's swing clearance and the contact normals (a plane fitted to the perceived map) read

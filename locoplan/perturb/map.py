@@ -296,9 +296,9 @@ class PerceivedMap:
             self._err_max = max(self._err_max, float(np.max(np.abs(d))))
 
     def summary(self) -> dict:
-        """trial.json fields: the rebuilds (and their median wall time), the error the planner saw near the CoM (RMS over
-        the replans of the perceived-minus-true heights within EVAL_RADIUS, and their largest
-        magnitude) and the map's final transform against the truth."""
+        """trial.json fields: the rebuilds (and their median wall time), the error the planner saw
+        near the CoM (RMS over the replans of the perceived-minus-true heights within EVAL_RADIUS,
+        and their largest magnitude) and the map's final transform against the truth."""
         dx, dy, dz, dyaw = (float(v) for v in self.transform())
         return {
             "map_rebuilds": self.rebuilds,

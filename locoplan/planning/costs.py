@@ -2,8 +2,8 @@
 
 Every term takes arrays of a whole CMA-ES population (P candidates, H phases; see
 :class:`~locoplan.planning.horizon.Trajectory`) and returns a (P,) array; the planner sums them
-with the weights of ``configs/planner/<name>.yaml``. Soft constraints return the summed violation (the
-authors penalized weight * |violation|, weight 10 000).
+with the weights of ``configs/planner/<name>.yaml``. Soft constraints return the summed violation
+(the authors penalized weight * |violation|, weight 10 000).
 """
 
 from __future__ import annotations

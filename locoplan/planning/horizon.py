@@ -276,11 +276,12 @@ class HorizonModel:
                  anchors: NDArray | None = None, costs: bool = True) -> Trajectory:
         """Roll out u (P, n). costs=False: the motion only (T, CoM, CoP, feet, footholds,
         height); the fields only cost terms read (energy, margins, reach, swing checks) are None.
-        The motion is computed by the same operations either way (bitwise the same). fixed_footholds (H, 2) [m]: world footholds (decoupled planner)
-        used instead of CoM + offset + df for the swing phases (rows of stance phases unused).
-        anchors (H, 2) [m]: world points the foothold shifts df are relative to (one per swing,
-        the same for every candidate), instead of each candidate's own rule point; the rule
-        point then only bounds the foothold through ``Trajectory.region``.
+        The motion is computed by the same operations either way (bitwise the same).
+        fixed_footholds (H, 2) [m]: world footholds (decoupled planner) used instead of CoM + offset
+        + df for the swing phases (rows of stance phases unused). anchors (H, 2) [m]: world points
+        the foothold shifts df are relative to (one per swing, the same for every candidate),
+        instead of each candidate's own rule point; the rule point then only bounds the foothold
+        through ``Trajectory.region``.
 
         xi_ref (H, 2) [m]: if given, the CoP entries of u are not the shifts dp but offsets of
         the DCM (xi = x + x'/w) at each phase end from xi_ref; the linear CoP shift that
@@ -370,7 +371,8 @@ class HorizonModel:
             if not costs:
                 continue
             for end, (cj, fk) in enumerate(((x[:, j], fj), (x[:, j + 1], feet[:, j + 1]))):
-                ground = plane_c[:, 2] + a * (cj[:, 0] - plane_c[:, 0]) + b * (cj[:, 1] - plane_c[:, 1])
+                ground = (plane_c[:, 2] + a * (cj[:, 0] - plane_c[:, 0])
+                          + b * (cj[:, 1] - plane_c[:, 1]))
                 hxy = cj[:, None, :] + self.hips_rel[None, :, :2] @ R.T
                 hz = ground[:, None] + self.hips_rel[None, :, 2]
                 rel_xy, rel_z = (fk[..., :2] - hxy) @ R, fk[..., 2] - hz

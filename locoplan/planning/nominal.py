@@ -118,7 +118,8 @@ class NominalPlanner:
             xi = safe[i] + np.exp(-w * T[i]) * (xi - safe[i])
         # Pass 3: CoP end points u_i by linear least squares: reach the DCM targets while
         # keeping the CoP near the safe points; xi_end = M u + m is affine in u.
-        p0 = support.project_inside(support.shrink_or_self(np.array(list(stances[0].values())), self.margin), state.cop)
+        first = support.shrink_or_self(np.array(list(stances[0].values())), self.margin)
+        p0 = support.project_inside(first, state.cop)
         e = np.exp(w * T)
         c = (e - 1 - w * T) / (w * T)
         M = np.zeros((N, N))

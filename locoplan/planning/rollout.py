@@ -92,7 +92,8 @@ def hole_warning(holes: dict[str, Any]) -> str | None:
         return None
     at = ", ".join(f"({x:.2f}, {y:.2f})" for x, y, _ in holes["foothold_in_hole_at"])
     return (f"warning: {n} planned foothold{'s' if n > 1 else ''} in a hole (ground below "
-            f"terrain.hole_below), at {at}{' ...' if n > len(holes['foothold_in_hole_at']) else ''}")
+            f"terrain.hole_below), at {at}"
+            f"{' ...' if n > len(holes['foothold_in_hole_at']) else ''}")
 
 
 def build(cfg):
@@ -127,8 +128,9 @@ def rollout(cfg, out_dir: str | Path, max_phases: int = 200) -> dict[str, Any]:
     """Plan the whole course kinematically; write plan.json and plan.png into out_dir.
 
     Returns a summary: reached (bool: the CoM passes the goal and no planned foothold is in a
-    hole), detail (why, in words), foothold_in_hole and foothold_in_hole_at, phases, distance [m], duration [s], velocity [m/s],
-    planning_ms median / p95 / max, the smallest foothold edge clearance [m], paths written.
+    hole), detail (why, in words), foothold_in_hole and foothold_in_hole_at, phases, distance [m],
+    duration [s], velocity [m/s], planning_ms median / p95 / max, the smallest foothold edge
+    clearance [m], paths written.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

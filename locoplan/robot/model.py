@@ -119,7 +119,8 @@ def load_robot(cfg) -> RobotModel:
         for jid in jids:
             a = [i for i in range(m.nu) if m.actuator_trnid[i, 0] == jid]
             if not a:
-                raise ConfigError(f"robot '{cfg.name}'", f"no actuator on joint {m.joint(jid).name}")
+                raise ConfigError(f"robot '{cfg.name}'",
+                                  f"no actuator on joint {m.joint(jid).name}")
             acts.append(a[0])
         site_name = str(cfg.foot_site).format(leg=leg)
         sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site_name)
@@ -149,10 +150,12 @@ def load_robot(cfg) -> RobotModel:
                                               f"{leg}_haa_joint")].copy() for leg in legs}
     hfe = [d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")]
            for leg in legs]
-    hfe_offset = float(np.mean([np.linalg.norm(h - hips[leg]) for h, leg in zip(hfe, legs, strict=True)]))
+    hfe_offset = float(np.mean([np.linalg.norm(h - hips[leg])
+                                for h, leg in zip(hfe, legs, strict=True)]))
     kfe_id = {leg: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_kfe_joint")
               for leg in legs}
-    thigh = float(np.mean([np.linalg.norm(d.xanchor[kfe_id[leg]] - h) for h, leg in zip(hfe, legs, strict=True)]))
+    thigh = float(np.mean([np.linalg.norm(d.xanchor[kfe_id[leg]] - h)
+                           for h, leg in zip(hfe, legs, strict=True)]))
     shank = float(np.mean([np.linalg.norm(feet[leg] - d.xanchor[kfe_id[leg]]) for leg in legs]))
     margin = float(cfg.hfe_margin)
     hfe_range, hfe_limits = {}, {}

@@ -119,8 +119,9 @@ def convert(urdf_path: str) -> str:
     for j in joints:
         if j.get("type") == "revolute":
             eff = float(_attr(_find(j, "limit"), "effort"))
+            name = _attr(j, "name")
             motors.append(
-                f'    <motor name="{_attr(j, "name").replace("_joint", "")}" joint="{_attr(j, "name")}" '
+                f'    <motor name="{name.replace("_joint", "")}" joint="{name}" '
                 f'ctrlrange="{-eff:.10g} {eff:.10g}"/>'
             )
     trunk = "trunk"

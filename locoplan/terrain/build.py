@@ -36,7 +36,8 @@ def _plain(cfg: Any) -> dict[str, Any]:
     except ImportError:  # pragma: no cover - omegaconf is a dependency
         pass
     if not isinstance(cfg, Mapping):
-        raise TerrainError("terrain", f"expected a mapping of terrain keys, got {type(cfg).__name__}")
+        raise TerrainError("terrain",
+                           f"expected a mapping of terrain keys, got {type(cfg).__name__}")
     return dict(cfg)
 
 

@@ -143,7 +143,8 @@ class HeightMap:
         return bilinear(self.z, self.origin, self.resolution, x, y)
 
     def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """``(dz/dx, dz/dy)`` [-] of the bilinear surface at ``(x, y)`` [m] (clamped like height)."""
+        """``(dz/dx, dz/dy)`` [-] of the bilinear surface at ``(x, y)`` [m] (clamped like
+        height)."""
         ix, iy, tx, ty = self._cell(x, y)
         z, r = self.z, self.resolution
         z00, z10 = z[iy, ix], z[iy, ix + 1]

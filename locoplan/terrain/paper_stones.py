@@ -1,4 +1,5 @@
-"""The authors' stepping-stone field, as paper.md section 10 gives their terrain server's rectangles.
+"""The authors' stepping-stone field, as paper.md section 10 gives their terrain server's
+rectangles.
 
 paper.md lists each rectangle's (x, y) centre "before a 0.12 m x-offset", its yaw [rad] and its
 top, "everything shifted by z -0.14 (so the platforms sit at 0)". Our reading of the offset: the

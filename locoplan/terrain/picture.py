@@ -12,8 +12,8 @@ def write_terrain_picture(costmap: CostMap, path: str | Path, *, dpi: int = 110)
     """Write a PNG of ``costmap.heightmap`` (left) and ``costmap.total`` (right) to ``path``.
 
     The start is a red dot in the robot's 1.0 x 0.5 m footprint, the goal a dashed cyan line at
-    ``goal_x``; holes (cost 1) are outlined in black on the heightmap. Returns the path written. Uses
-    matplotlib's object API (no pyplot, no global state), safe in worker processes.
+    ``goal_x``; holes (cost 1) are outlined in black on the heightmap. Returns the path written.
+    Uses matplotlib's object API (no pyplot, no global state), safe in worker processes.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -28,9 +28,10 @@ def write_terrain_picture(costmap: CostMap, path: str | Path, *, dpi: int = 110)
     fig = Figure(figsize=(width, max(2.5, width / 2 * aspect + 1.2)), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, 2, sharex=True, sharey=True)
-    panels: tuple[tuple[Any, str, str, dict[str, Any]], ...] = ((hm.z, "terrain", "height [m]", {"cmap": "terrain"}),
-              (costmap.total, "cost map (0 safe, 1 worst)", "cost [-]",
-               {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
+    panels: tuple[tuple[Any, str, str, dict[str, Any]], ...] = (
+        (hm.z, "terrain", "height [m]", {"cmap": "terrain"}),
+        (costmap.total, "cost map (0 safe, 1 worst)", "cost [-]",
+         {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
     for ax, (grid, title, label, kw) in zip(axes, panels, strict=True):
         im = ax.imshow(grid, origin="lower", extent=extent, interpolation="nearest", **kw)
         fig.colorbar(im, ax=ax, label=label, shrink=0.9)

@@ -1,10 +1,11 @@
 """The stepping-stone field of paper.md section 8: square stones between two pallets over a pit.
 
-Layout (world frame, walking along +x): the gap floor is at z = 0; the start pallet (``pallet_size``,
-``pallet_height`` high) is centred on (0, 0); the stones fill ``field_length`` after it, in two
-lanes under the left and right feet (y = +-``lane_y``), evenly spaced along x with at least ``gap``
-between stone edges; then the end pallet. Stone tops are ``stone_drop`` below the pallet tops,
-each stone jittered in x, y, yaw and height. The default goal is the end pallet's centre.
+Layout (world frame, walking along +x): the gap floor is at z = 0; the start pallet
+(``pallet_size``, ``pallet_height`` high) is centred on (0, 0); the stones fill ``field_length``
+after it, in two lanes under the left and right feet (y = +-``lane_y``), evenly spaced along x with
+at least ``gap`` between stone edges; then the end pallet. Stone tops are ``stone_drop`` below the
+pallet tops, each stone jittered in x, y, yaw and height. The default goal is the end pallet's
+centre.
 """
 
 from __future__ import annotations
