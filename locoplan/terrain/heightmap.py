@@ -88,7 +88,7 @@ class HeightMap:
     @property
     def shape(self) -> tuple[int, int]:
         """``(ny, nx)``: number of grid nodes along y and x."""
-        return self.z.shape  # type: ignore[return-value]
+        return self.z.shape
 
     @property
     def x_min(self) -> float:
