@@ -15,6 +15,7 @@ def _plan(*args, cwd):
     )
 
 
+@pytest.mark.slow  # locoplan plan in subprocesses, 3-6 s
 def test_trial_writes_its_files(tmp_path):
     out = tmp_path / "run"
     r = _plan("terrain=flat", "planner=nominal", "seed=3", "sim.max_time=4", "--out", str(out),
@@ -71,6 +72,7 @@ def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, args, needle):
     assert list(tmp_path.iterdir()) == []  # no results/ folder, no temporary left behind
 
 
+@pytest.mark.slow  # locoplan plan in subprocesses, 3-6 s
 def test_same_seed_same_numbers(tmp_path):
     a = _plan("terrain=flat", "planner=nominal", "sim.max_time=2", "--out", str(tmp_path / "a"),
               cwd=tmp_path)
@@ -103,6 +105,7 @@ def test_a_failed_trial_leaves_no_output_parents_behind(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow  # locoplan plan in subprocesses, 3-6 s
 def test_no_sim_writes_the_plan_and_counts_its_footholds(tmp_path):
     r = _plan("terrain=flat", "--no-sim", "--out", "run", cwd=tmp_path)
     assert r.returncode == 0, r.stderr

@@ -95,6 +95,7 @@ def test_sweep_writes_one_folder_per_trial_and_a_row_per_trial(configs, tmp_path
     assert next(iter(rows.values())).keys() >= {"n_replans", "planning_ms_p95", "status"}
 
 
+@pytest.mark.slow  # a sweep of real worker processes, ~15 s
 def test_every_kind_of_failure_is_recorded_and_the_sweep_goes_on(configs, tmp_path):
     out = tmp_path / "f"
     # The limit must hold a worker's start-up (imports) on a loaded machine: the trial meant
@@ -137,6 +138,7 @@ def test_bad_override_anywhere_in_the_grid_writes_nothing(configs, tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow  # a sweep of real worker processes, ~15 s
 def test_ray_backend_runs_and_isolates_trials(configs, tmp_path):
     pytest.importorskip("ray")
     out = tmp_path / "ray"

@@ -48,6 +48,7 @@ def by_hydra(monkeypatch):
     return compose
 
 
+@pytest.mark.slow  # composes every grid point twice, ~16 s
 def test_a_composition_is_the_one_hydra_composes_and_fails_alike(by_hydra):
     cache = ComposeCache()
     for ov in OVERRIDES + BAD + OVERRIDES:  # the second round from the cache's compositions
@@ -64,6 +65,7 @@ def test_a_cached_composition_is_a_copy_later_overrides_do_not_reach():
     assert c.sim.max_time == compose_config(["terrain=flat"]).sim.max_time
 
 
+@pytest.mark.slow  # plans a grid twice, ~5 s per case
 @pytest.mark.parametrize("validate", [None, validate_config])
 def test_a_grid_plans_the_same_trials_with_and_without_the_caches(validate, monkeypatch):
     grid = expand_grid(["terrain=flat,stepping_stones", "planner.stability_margin=0.05,0.1",

@@ -87,6 +87,7 @@ def test_failed_trials_are_kept_on_resume_unless_retry_failed(configs, tmp_path,
     assert {json.loads(t)["status"] for t in finished(out).values()} == {"ok"}
 
 
+@pytest.mark.slow  # kills a running sweep, ~6 s
 def test_sweep_killed_with_its_process_group_resumes_to_the_same_numbers(configs, tmp_path,
                                                                          monkeypatch):
     out, log1, gate, tmp = tmp_path / "k", tmp_path / "log1", tmp_path / "gate", tmp_path / "tmp"
@@ -160,6 +161,7 @@ main()
 """
 
 
+@pytest.mark.slow  # kills a running sweep, ~6 s
 def test_sweep_terminated_says_so_exits_143_and_leaves_a_current_table(configs, tmp_path):
     """SIGTERM to the sweep's process alone (kill PID, timeout): handled like Ctrl-C."""
     out, log, gate, tmp = tmp_path / "t", tmp_path / "log", tmp_path / "gate", tmp_path / "tmp"

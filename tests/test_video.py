@@ -53,6 +53,7 @@ def frames(trial) -> list[np.ndarray]:
     return got
 
 
+@pytest.mark.slow  # share a rendered trial, ~11 s
 def test_video_has_a_frame_every_thirtieth_of_a_second(trial, frames):
     out, proc = trial
     assert f"video -> {out / VIDEO_NAME}" in proc.stdout
@@ -67,6 +68,7 @@ def test_video_has_a_frame_every_thirtieth_of_a_second(trial, frames):
     assert not list(out.glob(".*partial*"))
 
 
+@pytest.mark.slow  # share a rendered trial, ~11 s
 def test_frames_show_the_robot_on_the_terrain(frames):
     for f in (frames[0], frames[len(frames) // 2], frames[-1]):
         f = f.astype(int)
@@ -80,6 +82,7 @@ def test_frames_show_the_robot_on_the_terrain(frames):
     assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 0.5  # it moves
 
 
+@pytest.mark.slow  # share a rendered trial, ~11 s
 def test_no_gl_is_a_one_line_error_and_the_trial_stays(trial, tmp_path):
     out, _ = trial
     d = tmp_path / "trial"

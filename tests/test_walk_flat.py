@@ -6,6 +6,8 @@ import pytest
 from locoplan.config import compose_config
 from locoplan.experiment.trial import run_trial
 
+pytestmark = pytest.mark.slow  # ten closed-loop trials, ~8 s each
+
 
 @pytest.mark.parametrize("seed", range(10))
 def test_crawls_to_the_goal_on_flat_ground(seed):

@@ -16,6 +16,8 @@ from locoplan.experiment.trial import run_trial
 RECORD_LIMITS = ["scoring.torque_tolerance_s=null", "scoring.joint_range_tolerance=null",
                  "scoring.joint_speed_limit=null", "scoring.shank_contact_tolerance_s=null"]
 
+pytestmark = pytest.mark.slow  # closed-loop trials over terrain, ~6 s each
+
 
 @pytest.mark.parametrize("overrides", [
     [],                                   # the default scenario: coupled on paper_stones
