@@ -1,4 +1,7 @@
-"""The locoplan command line: plan, show, sweep, report, bench. Thin: parse, compose, call, print."""
+"""The locoplan command line: plan, show, sweep, report, bench.
+
+Thin: parse, compose, call, print.
+"""
 
 from __future__ import annotations
 
@@ -231,9 +234,10 @@ def bench(
         }
         try:
             from locoplan.bench import bench_planners, sweep_scaling
+            have_bench = True
         except ImportError:
-            bench_planners = None
-        if bench_planners is not None:
+            have_bench = False
+        if have_bench:
             planners = bench_planners()
             c = planners["coupled"]
             res.update(objective_evals_per_s=c["objective_evals_per_s"],

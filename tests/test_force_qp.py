@@ -30,7 +30,7 @@ def _solve(b, feet=FEET, normals=None, reg=1e-6):
 def _net_wrench(f, feet):
     """Independent of wrench_matrix: sum of forces and of moments r x f about the CoM."""
     force = f.sum(axis=0)
-    moment = sum(np.cross(p - COM, fi) for p, fi in zip(feet, f))
+    moment = sum(np.cross(p - COM, fi) for p, fi in zip(feet, f, strict=True))
     return np.concatenate([force, moment])
 
 
@@ -112,7 +112,7 @@ def _tick_sequence(n_ticks=60, seed=7):
 
 def _net_wrench_about(f, feet, com):
     force = f.sum(axis=0)
-    moment = sum(np.cross(p - com, fi) for p, fi in zip(feet, f))
+    moment = sum(np.cross(p - com, fi) for p, fi in zip(feet, f, strict=True))
     return np.concatenate([force, moment])
 
 
@@ -146,7 +146,7 @@ def test_a_failed_solve_is_a_fresh_solvers_failure_too():
     weight, reg = np.ones(6), 1e-6
     kept, builder = ForceQP(max_iter=7), ForceQPBuilder(MU, weight, reg)
     outcomes = []
-    for legs, feet, com, normals, b, fz_max in _tick_sequence(30, seed=3):
+    for _legs, feet, com, normals, b, fz_max in _tick_sequence(30, seed=3):
         fz_min = np.minimum(10.0, 0.5 * fz_max)
         G = np.asfortranarray(cone_rows(normals, MU))
         prob = builder.build(feet, com, b, G, fz_min, fz_max)

@@ -40,7 +40,8 @@ def tangent_basis(normals: NDArray) -> tuple[NDArray, NDArray]:
     t1 = np.where(use_x[:, None], np.stack([0 * nx, nz, -ny], 1), np.stack([-nz, 0 * nx, nx], 1))
     t1 /= np.sqrt((t1 * t1).sum(axis=1, keepdims=True))
     t2 = np.stack(
-        [ny * t1[:, 2] - nz * t1[:, 1], nz * t1[:, 0] - nx * t1[:, 2], nx * t1[:, 1] - ny * t1[:, 0]],
+        [ny * t1[:, 2] - nz * t1[:, 1], nz * t1[:, 0] - nx * t1[:, 2],
+         nx * t1[:, 1] - ny * t1[:, 0]],
         1,
     )
     return t1, t2
@@ -99,6 +100,8 @@ def build_force_qp(
     P[np.diag_indices_from(P)] += 2.0 * reg
     c = -2.0 * A.T @ (S * b)
     if G is None:
+        if normals is None:
+            raise ValueError("force QP: give the foot normals or their cone rows G")
         G = cone_rows(normals, mu)
     h_l = np.full((n, 5), -np.inf)
     h_u = np.zeros((n, 5))
@@ -122,7 +125,7 @@ class ForceQPBuilder:
         self.mu = float(mu)
         self.S = np.asarray(wrench_weight, dtype=float)
         self.reg = float(reg)
-        self._per_n: dict[int, tuple[NDArray, tuple[NDArray, NDArray], NDArray, NDArray]] = {}
+        self._per_n: dict[int, tuple[NDArray, tuple[NDArray, ...], NDArray, NDArray]] = {}
 
     def _arrays(self, n: int):
         arrays = self._per_n.get(n)

@@ -105,12 +105,13 @@ class WholeBodyController:
         self._ctrl = np.array([self.idx[leg].ctrl for leg in self.legs])  # (4, 3)
         self._qpos = np.array([self.idx[leg].qpos for leg in self.legs])  # (4, 3)
         # per actuator: its joint's qpos and qvel index (the servo loop's encoders)
-        self._act_qpos = np.zeros(m.nu, dtype=int)
-        self._act_qvel = np.zeros(m.nu, dtype=int)
-        self._act_qpos[self._ctrl] = self._qpos
-        self._act_qvel[self._ctrl] = self._qvel
+        act_qpos = np.zeros(m.nu, dtype=int)
+        act_qvel = np.zeros(m.nu, dtype=int)
+        act_qpos[self._ctrl] = self._qpos
+        act_qvel[self._ctrl] = self._qvel
         # as slices where the indices run in order (HyQ's do): a view, not a gather, per step
-        self._act_qpos, self._act_qvel = _as_slice(self._act_qpos), _as_slice(self._act_qvel)
+        self._act_qpos: NDArray | slice = _as_slice(act_qpos)
+        self._act_qvel: NDArray | slice = _as_slice(act_qvel)
         self.command = np.zeros((3, m.nu))  # servo loop: [tau_ff, q_ref, qd_ref] per actuator
         self._cone_G: NDArray | None = None
         self._gravity = np.array([0.0, 0.0, GRAVITY])  # [m/s^2] the support against it
@@ -185,6 +186,7 @@ class WholeBodyController:
                 # Fortran order once: piqp takes G so, and gets all of it every tick
                 self._cone_key = key
                 self._cone_G = np.asfortranarray(cone_rows(normals, self.mu))
+            assert self._cone_G is not None  # set above with the contacts
             prob = self.qp_builder.build(feet_now[stance], com, b, self._cone_G, fz_min, fz_max)
             try:
                 f = self.qp.solve(prob).reshape(-1, 3)
@@ -192,7 +194,7 @@ class WholeBodyController:
                 self.stats.qp_failures += 1
                 f = np.tile([0.0, 0.0, self.mass * GRAVITY / len(stance)], (len(stance), 1))
             F[stance] = f
-            self.last_forces = dict(zip(names, f))
+            self.last_forces = dict(zip(names, f, strict=True))
         else:
             self.last_forces = {}
         # tau_ff = h - J^T f (seed eq. 7), per leg

@@ -9,11 +9,11 @@ trials it keeps (``sweep --keep``) from the same data.
   :data:`VIEW_MARGIN`), from above: the terrain's heights and its cost map, planned footholds
   (x), actual touch-downs (o), the feet's and the CoM's paths, a red star where the trial
   ended (the CoM) and a red X at the point its detail names (the foot in a gap, ...), titled
-  with the reason and the detail. :func:`top_figure` takes an optional second height map (``seen_map``, e.g. the
-  map a planner saw through a map-error model), drawn as a panel beside the true one.
-- ``side.png``: against x, the terrain profile under the CoM path and under each foot's track,
-  the CoM and the soles' heights, planned and actual touch-downs; against time, the CoM height,
-  each sole's height with planned (x) and actual (o) touch-downs, trunk roll and pitch.
+  with the reason and the detail. :func:`top_figure` takes an optional second height map
+  (``seen_map``, e.g. the map a planner saw through a map-error model), drawn as a panel beside the
+true one. - ``side.png``: against x, the terrain profile under the CoM path and under each foot's
+  track, the CoM and the soles' heights, planned and actual touch-downs; against time, the CoM
+  height, each sole's height with planned (x) and actual (o) touch-downs, trunk roll and pitch.
 
 Matplotlib's object API (no pyplot, no global state): safe in sweep workers.
 """
@@ -26,7 +26,7 @@ import re
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -286,7 +286,7 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
     td_leg = [str(v) for v in data.traj["touchdown_leg"]]
     td_pos = np.asarray(data.traj["touchdown_pos"], float).reshape(-1, 3)
     end = end_mark(data)
-    for ax, (hm, grid, title, label, kw) in zip(axes, panels):
+    for ax, (hm, grid, title, label, kw) in zip(axes, panels, strict=True):
         sub, ext = _crop(hm, grid, win)
         im = ax.imshow(sub, origin="lower", extent=ext, interpolation="nearest", **kw)
         cax = ax.inset_axes((1.015, 0.0, 0.02, 1.0))
@@ -360,8 +360,8 @@ def side_figure(data: TrialData, heightmap: HeightMap, fall_angle: float | None 
     ax_x.plot(com[:, 0], com[:, 2], "-", color="black", lw=1.5, label="CoM")
     for ax, along_x in ((ax_x, True), (ax_f, False)):
         for i, leg in enumerate(legs):
-            p = [(f["x"] if along_x else f["t"], f["z"]) for f in fh if f.get("leg") == leg]
-            p = np.array(p, dtype=float).reshape(-1, 2)
+            pairs = [(f["x"] if along_x else f["t"], f["z"]) for f in fh if f.get("leg") == leg]
+            p = np.array(pairs, dtype=float).reshape(-1, 2)
             ax.plot(p[:, 0], p[:, 1], "x", color=_colour(i), ms=6, mew=1.5)
             sel = [j for j, lg in enumerate(td_leg) if lg == leg]
             a = np.column_stack([td_pos[sel, 0] if along_x else td_t[sel], td_pos[sel, 2]])
@@ -429,7 +429,8 @@ def load_seen_map(folder: Path) -> HeightMap | None:
     try:
         with np.load(path) as f:
             return HeightMap(z=f["z"], resolution=float(f["resolution"]),
-                             origin=tuple(float(v) for v in f["origin"]), name="seen")
+                             origin=cast(tuple[float, float], tuple(float(v) for v in f["origin"])),
+                             name="seen")
     except (OSError, ValueError, KeyError) as exc:
         raise LocoplanError(str(path), f"expected the npz a trial with map errors writes: {exc}"
                             ) from None

@@ -59,21 +59,21 @@ class Trajectory:
     com_end: NDArray
     vel_end: NDArray
     height: NDArray
-    energy: NDArray
+    energy: NDArray | None  # None when evaluated with costs=False
     travel: NDArray
     footholds: NDArray
-    cop_margin: NDArray
-    pend_length: NDArray
-    dcm_margin: NDArray
+    cop_margin: NDArray | None  # None when evaluated with costs=False
+    pend_length: NDArray | None  # None when evaluated with costs=False
+    dcm_margin: NDArray | None  # None when evaluated with costs=False
     feet: NDArray
     region: NDArray
-    reach: NDArray
-    swing_speed: NDArray
-    hfe_excess: NDArray
-    swing_hfe: NDArray
-    clearance: NDArray
-    swing_clearance: NDArray
-    next_swing: NDArray
+    reach: NDArray | None  # None when evaluated with costs=False
+    swing_speed: NDArray | None  # None when evaluated with costs=False
+    hfe_excess: NDArray | None  # None when evaluated with costs=False
+    swing_hfe: NDArray | None  # None when evaluated with costs=False
+    clearance: NDArray | None  # None when evaluated with costs=False
+    swing_clearance: NDArray | None  # None when evaluated with costs=False
+    next_swing: NDArray | None  # None when evaluated with costs=False
 
 
 def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:
@@ -342,9 +342,9 @@ def leg_clearance(rel_xy: NDArray, rel_z: NDArray, foot: NDArray, heading: NDArr
     :func:`trunk_relative`); heading (2,) the trunk's heading; pitch (...) [rad] its nose-up
     pitch; height(x, y) the terrain [m]. The knee from the planar inverse kinematics of
     :func:`hfe_angle`; the leg's plane is the trunk's sagittal plane, tilted only by the HAA
-    (its vertical share -rel_z / |(rel_y, rel_z)|). A hind knee points forward: a hind foot planned just before a
-    riser puts its shank across the edge; a front foot just past a riser going down, the
-    same."""
+    (its vertical share -rel_z / |(rel_y, rel_z)|). A hind knee points forward: a hind foot
+    planned just before a riser puts its shank across the edge; a front foot just past a riser
+    going down, the same."""
     u, w = rel_xy[..., 0], rel_xy[..., 1]
     rho = np.sqrt(w * w + rel_z**2)
     r = np.maximum(rho - hfe_offset, 0.0)
@@ -450,7 +450,7 @@ class HorizonModel:
         if hips.ndim == 1:
             rel_xy, rel_z = trunk_relative(foot, com, ground, pitch, hips, self.h_nom, R)
         else:
-            rel_xy, rel_z = (np.stack(v, axis=-1) for v in zip(*[
+            rel_xy, rel_z = (np.stack(v, axis=-1) for v in zip(*[  # noqa: B905
                 trunk_relative(foot[..., k, :], com, ground, pitch, hips[k], self.h_nom, R)
                 for k in range(len(hips))]))
             rel_xy = np.moveaxis(rel_xy, -1, -2)
@@ -534,11 +534,12 @@ class HorizonModel:
                  anchors: NDArray | None = None, costs: bool = True) -> Trajectory:
         """Roll out u (P, n). costs=False: the motion only (T, CoM, CoP, feet, footholds,
         height); the fields only cost terms read (energy, margins, reach, swing checks) are None.
-        The motion is computed by the same operations either way (bitwise the same). fixed_footholds (H, 2) [m]: world footholds (decoupled planner)
-        used instead of CoM + offset + df for the swing phases (rows of stance phases unused).
-        anchors (H, 2) [m]: world points the foothold shifts df are relative to (one per swing,
-        the same for every candidate), instead of each candidate's own rule point; the rule
-        point then only bounds the foothold through ``Trajectory.region``.
+        The motion is computed by the same operations either way (bitwise the same).
+        fixed_footholds (H, 2) [m]: world footholds (decoupled planner) used instead of CoM + offset
+        + df for the swing phases (rows of stance phases unused). anchors (H, 2) [m]: world points
+        the foothold shifts df are relative to (one per swing, the same for every candidate),
+        instead of each candidate's own rule point; the rule point then only bounds the foothold
+        through ``Trajectory.region``.
 
         xi_ref (H, 2) [m]: if given, the CoP entries of u are not the shifts dp but offsets of
         the DCM (xi = x + x'/w) at each phase end from xi_ref; the linear CoP shift that

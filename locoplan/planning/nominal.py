@@ -92,16 +92,17 @@ class NominalPlanner:
         x_ref = state.com.copy()
         for i in range(self.horizon):
             k = state.phase + i
-            leg, T = g.swing_leg(k), g.nominal_duration(k)
-            x_ref = x_ref + fwd * T
+            leg, dur = g.swing_leg(k), g.nominal_duration(k)
+            x_ref = x_ref + fwd * dur
             stance = {lg: f for lg, f in feet.items() if lg != leg}
-            foothold = self.foothold(leg, x_ref, state) if leg else None
+            foothold: NDArray | None = None
             after = dict(feet)
             if leg:
+                foothold = self.foothold(leg, x_ref, state)
                 after[leg] = foothold
             nxt = {lg: f for lg, f in after.items() if lg != g.swing_leg(k + 1)}
             legs.append(leg)
-            durations.append(T)
+            durations.append(dur)
             stances.append(stance)
             footholds.append(foothold)
             polys.append(support.safe_polygon(_xy(stance), _xy(nxt), self.margin))
@@ -117,7 +118,8 @@ class NominalPlanner:
             xi = safe[i] + np.exp(-w * T[i]) * (xi - safe[i])
         # Pass 3: CoP end points u_i by linear least squares: reach the DCM targets while
         # keeping the CoP near the safe points; xi_end = M u + m is affine in u.
-        p0 = support.project_inside(support.shrink_or_self(np.array(list(stances[0].values())), self.margin), state.cop)
+        first = support.shrink_or_self(np.array(list(stances[0].values())), self.margin)
+        p0 = support.project_inside(first, state.cop)
         e = np.exp(w * T)
         c = (e - 1 - w * T) / (w * T)
         M = np.zeros((N, N))

@@ -6,10 +6,10 @@ after each step, and a new warning or a non-finite state raises SimulationDiverg
 After its steps the simulation computes only the position and velocity stages of the new state
 (mj_step1, whose checks find nothing on a bounded state: kinematics, CoM, Jacobian inputs,
 contacts, bias forces: all that the controller, the sensor and the outcome monitor read), and
-the next step's first physics step completes it with mj_step2 (actuation, acceleration, constraints, integration)
-once the torques are set: mj_step1 + mj_step2 is mj_step. A full mj_forward there would solve
-the constraints for the old torques, which nothing reads and the next mj_step solves again.
-"""
+the next step's first physics step completes it with mj_step2 (actuation, acceleration,
+constraints, integration) once the torques are set: mj_step1 + mj_step2 is mj_step. A full
+mj_forward there would solve the constraints for the old torques, which nothing reads and the
+next mj_step solves again. """
 
 from __future__ import annotations
 

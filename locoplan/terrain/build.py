@@ -36,7 +36,8 @@ def _plain(cfg: Any) -> dict[str, Any]:
     except ImportError:  # pragma: no cover - omegaconf is a dependency
         pass
     if not isinstance(cfg, Mapping):
-        raise TerrainError("terrain", f"expected a mapping of terrain keys, got {type(cfg).__name__}")
+        raise TerrainError("terrain",
+                           f"expected a mapping of terrain keys, got {type(cfg).__name__}")
     return dict(cfg)
 
 
@@ -65,7 +66,7 @@ def build_heightmap(terrain_cfg: Any, rng: np.random.Generator,
     name = cfg.get("name")
     if name == "image":
         hm = image(cfg, rng, explicit_keys)
-    elif name in GENERATORS:
+    elif isinstance(name, str) and name in GENERATORS:
         hm = GENERATORS[name](cfg, rng)
     else:
         raise TerrainError(f"terrain.name {name!r}", "expected one of "

@@ -88,7 +88,7 @@ class HeightMap:
     @property
     def shape(self) -> tuple[int, int]:
         """``(ny, nx)``: number of grid nodes along y and x."""
-        return self.z.shape  # type: ignore[return-value]
+        return self.z.shape
 
     @property
     def x_min(self) -> float:
@@ -117,11 +117,11 @@ class HeightMap:
 
     def xs(self) -> FloatArray:
         """x of every column [m], shape ``(nx,)``."""
-        return self.origin[0] + np.arange(self.shape[1]) * self.resolution
+        return np.asarray(self.origin[0] + np.arange(self.shape[1]) * self.resolution, np.float64)
 
     def ys(self) -> FloatArray:
         """y of every row [m], shape ``(ny,)``."""
-        return self.origin[1] + np.arange(self.shape[0]) * self.resolution
+        return np.asarray(self.origin[1] + np.arange(self.shape[0]) * self.resolution, np.float64)
 
     def contains(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.bool_]:
         """True where ``(x, y)`` [m] lies on the map (borders included)."""
@@ -143,8 +143,8 @@ class HeightMap:
                 import cv2
 
                 disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * n + 1, 2 * n + 1))
-                z = cv2.dilate(np.ascontiguousarray(self.z), disk,
-                               borderType=cv2.BORDER_REPLICATE)
+                z = np.asarray(cv2.dilate(np.ascontiguousarray(self.z), disk,
+                                          borderType=cv2.BORDER_REPLICATE), dtype=np.float64)
                 cache[n] = HeightMap(z, self.resolution, self.origin, self.start, self.goal_x,
                                      self.hole_below, f"{self.name} dilated {n}")
         return cache[n]
@@ -162,7 +162,8 @@ class HeightMap:
         return bilinear(self.z, self.origin, self.resolution, x, y)
 
     def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """``(dz/dx, dz/dy)`` [-] of the bilinear surface at ``(x, y)`` [m] (clamped like height)."""
+        """``(dz/dx, dz/dy)`` [-] of the bilinear surface at ``(x, y)`` [m] (clamped like
+        height)."""
         ix, iy, tx, ty = self._cell(x, y)
         z, r = self.z, self.resolution
         z00, z10 = z[iy, ix], z[iy, ix + 1]
