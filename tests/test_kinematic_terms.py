@@ -10,12 +10,16 @@ import numpy as np
 from locoplan.config import compose_config
 from locoplan.control.swing import swing_reference
 from locoplan.planning.horizon import (
+    LEG_SAMPLES,
     SWING_SAMPLES,
     apex_time,
     hfe_angle,
+    leg_points,
     leg_stretch,
+    stance_frame,
     swing_peak_speed,
     swing_points,
+    trunk_relative,
 )
 from locoplan.robot.model import load_robot
 
@@ -130,3 +134,131 @@ def test_swing_hfe_guard_lowers_a_trailing_front_foot_just_enough():
     assert ex._hfe("lf", low, com, rot) <= hi
     same, _ = ex._guard_hfe("lf", low, np.zeros(3), com, rot)
     np.testing.assert_array_equal(same, low)
+
+
+def _posed(robot, m, d, leg, q, base_pos, pitch):
+    """MuJoCo kinematics of HyQ with leg at q, the base at base_pos pitched nose up by pitch."""
+    d.qpos[:] = m.qpos0
+    d.qpos[:3] = base_pos
+    d.qpos[3:7] = [np.cos(-pitch / 2), 0.0, np.sin(-pitch / 2), 0.0]  # about +y: nose down
+    d.qpos[robot.leg_index[leg].qpos] = q
+    mujoco.mj_kinematics(m, d)
+
+
+def test_leg_points_put_the_knee_where_mujoco_does_with_the_trunk_pitched():
+    """The knee of leg_points (the planner's leg-terrain term) is MuJoCo's KFE joint, along the
+    heading and in height, for random leg poses (any HAA) and trunk pitches up to 0.35 rad."""
+    robot = load_robot(compose_config([]).robot)
+    m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(4)
+    knee = [k for k, (_, part) in enumerate(LEG_SAMPLES) if part == "thigh"][0]  # pos 1.0
+    assert LEG_SAMPLES[knee][0] == 1.0
+    checked = 0
+    for _, leg, q, _, _ in _random_leg_poses(5, per_leg=10):
+        pitch = rng.uniform(-0.35, 0.35)
+        _posed(robot, m, d, leg, q, [0.3, 0.1, 0.7], pitch)
+        haa = d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_haa_joint")]
+        kfe = d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_kfe_joint")]
+        foot = d.site_xpos[robot.leg_index[leg].site].copy()
+        rel = d.xmat[robot.trunk_body].reshape(3, 3).T @ (foot - haa)  # trunk frame
+        pts = leg_points(rel[None, :2], rel[None, 2], foot[None], np.array([1.0, 0.0]),
+                         np.array([pitch]), robot.hfe_offset, robot.thigh, robot.shank,
+                         robot.knee_sign[leg])[0]
+        assert abs(pts[knee, 0] - kfe[0]) < 1e-6 and abs(pts[knee, 2] - kfe[2]) < 1e-6, leg
+        checked += 1
+    assert checked == 40
+
+
+def test_trunk_relative_recovers_the_foot_in_the_pitched_trunks_frame():
+    """trunk_relative, from the world foot and the CoM over the ground, gives the foot from its
+    HAA axis in the trunk's frame as MuJoCo's kinematics do, to the foot radius taken along the
+    trunk's z axis rather than the world's (r sin(pitch), 7 mm at 0.35 rad)."""
+    robot = load_robot(compose_config([]).robot)
+    m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(6)
+    legs = list(robot.legs)
+    for _, leg, q, _, _ in _random_leg_poses(7, per_leg=8):
+        pitch, ground = rng.uniform(-0.35, 0.35), rng.uniform(-0.2, 0.3)
+        R3 = np.array([[np.cos(pitch), 0, -np.sin(pitch)], [0, 1, 0],
+                       [np.sin(pitch), 0, np.cos(pitch)]])  # nose up by pitch
+        com = np.array([0.4, -0.1, ground + robot.com_height])
+        _posed(robot, m, d, leg, q, com - R3 @ robot.com_offset, pitch)
+        haa = d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_haa_joint")]
+        centre = d.site_xpos[robot.leg_index[leg].site].copy()
+        expected = R3.T @ (centre - haa)
+        hip = np.array([*(robot.hips[leg][:2] - robot.com_offset[:2]),
+                        robot.base_height + robot.hips[leg][2] - robot.foot_radius])
+        contact = centre - [0.0, 0.0, robot.foot_radius]
+        rel_xy, rel_z = trunk_relative(contact, com[:2], np.array(ground), np.array(pitch), hip,
+                                       robot.com_height, np.eye(2))
+        tol = robot.foot_radius * abs(np.sin(pitch)) + 1e-6
+        assert np.abs(np.array([*rel_xy, rel_z]) - expected).max() <= tol, (leg, legs)
+
+
+def test_stance_frame_pitch_is_the_executors_attitude_target():
+    """The planner's trunk pitch over four feet is the executor's (control/attitude.py
+    plane_attitude, nose down positive there), times controller.attitude_follow."""
+    from locoplan.control.attitude import plane_attitude
+
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        feet = np.array([[0.37, 0.3, 0], [-0.37, 0.3, 0], [-0.37, -0.3, 0], [0.37, -0.3, 0]])
+        feet = feet + rng.uniform(-0.1, 0.1, (4, 3))
+        feet[:, 2] += rng.uniform(-0.2, 0.2, 4)
+        yaw = rng.uniform(-1, 1)
+        heading = np.array([np.cos(yaw), np.sin(yaw)])
+        for follow in (1.0, 0.5):
+            _, pitch = stance_frame(feet, np.zeros(2), heading, follow)
+            assert abs(pitch - follow * -plane_attitude(feet, yaw)[1]) < 1e-9
+
+
+def test_swing_shape_clears_a_riser_just_ahead_of_the_foot_and_leaves_flat_swings_alone():
+    """A front foot 9 cm before a 14 cm riser, stepping onto it: the executed swing (control/
+    swing.py, sampled densely) keeps its sole controller.swing_clearance over the terrain
+    dilated by the foot radius, wherever it is above neither end (the riser, not the ground it
+    leaves or the step it lands on); the default late apex (a front leg's) would not. On flat
+    ground the swing is the default one (step_height at the leg's apex time)."""
+    from locoplan.planning.horizon import SwingShape, swing_shape
+    from locoplan.terrain.heightmap import HeightMap
+
+    cfg = compose_config([])
+    robot = load_robot(cfg.robot)
+    res = 0.01
+    xs = np.arange(0.0, 1.6, res)
+    z = np.where(xs >= 0.80, 0.14, 0.0)[None, :].repeat(60, axis=0)
+    hm = HeightMap(z, res, origin=(0.0, -0.3))
+    ground = hm.dilated(robot.foot_radius)
+    sign = robot.knee_sign["lf"]
+    shape = SwingShape.from_config(cfg.controller, np.array([sign] * 4), robot.foot_radius)
+    s_def = shape.apex_s[0]
+    lift, land = np.array([0.71, 0.0, 0.0]), np.array([1.10, 0.0, 0.14])
+    step = float(cfg.gait.step_height)
+
+    def worst(apex, s_apex):
+        T, lo = 0.45, np.inf
+        for t in np.linspace(0.0, T, 2001):
+            p = swing_reference(lift, land, float(apex), T, t, float(s_apex))[0]
+            g = float(ground.height(p[0], p[1]))
+            rising = t / T < s_apex
+            if g > (lift[2] if rising else land[2]) + 0.005:  # an obstacle here
+                lo = min(lo, p[2] - g)
+        return lo
+
+    apex, s_apex = swing_shape(lift, land, ground.height, step, s_def, shape)
+    assert worst(max(lift[2], land[2]) + step, s_def) < 0.0  # the default meets the riser
+    assert worst(apex, s_apex) >= shape.clearance - 2e-3  # 17 samples of a dense check
+    flat = np.array([1.0, 0.0, 0.14]), np.array([1.3, 0.0, 0.14])
+    a2, s2 = swing_shape(*flat, ground.height, step, s_def, shape)
+    assert float(a2) == 0.14 + step and float(s2) == s_def
+
+
+def test_an_unknown_cost_weight_is_refused_with_its_key():
+    import pytest
+
+    from locoplan.errors import ConfigError
+    from locoplan.planning.rollout import build
+
+    with pytest.raises(ConfigError, match="planner.weights.velocty"):
+        build(compose_config(["+planner.weights.velocty=1.0"]))

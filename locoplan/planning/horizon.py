@@ -333,18 +333,17 @@ foot -> knee -> HFE line, 0 the foot centre, 1 the knee, 2 the HFE; the capsule 
 applies). The knee takes the thigh's (larger) radius."""
 
 
-def leg_clearance(rel_xy: NDArray, rel_z: NDArray, foot: NDArray, heading: NDArray,
-                  pitch: NDArray, height, hfe_offset: float, thigh: float, shank: float,
-                  sign: NDArray | float, radii: dict[str, float], margin: float) -> NDArray:
-    """How deep [m] (...) the leg's :data:`LEG_SAMPLES` dip below their capsule's radius plus
-    margin above the terrain, summed, for legs placed as in :func:`leg_stretch` with their foot
-    centres at foot (..., 3) (world) [m] (rel_xy, rel_z in the trunk's frame,
-    :func:`trunk_relative`); heading (2,) the trunk's heading; pitch (...) [rad] its nose-up
-    pitch; height(x, y) the terrain [m]. The knee from the planar inverse kinematics of
-    :func:`hfe_angle`; the leg's plane is the trunk's sagittal plane, tilted only by the HAA
-    (its vertical share -rel_z / |(rel_y, rel_z)|). A hind knee points forward: a hind foot
-    planned just before a riser puts its shank across the edge; a front foot just past a riser
-    going down, the same."""
+def leg_points(rel_xy: NDArray, rel_z: NDArray, foot: NDArray, heading: NDArray,
+               pitch: NDArray, hfe_offset: float, thigh: float, shank: float,
+               sign: NDArray | float) -> NDArray:
+    """World positions (..., len(LEG_SAMPLES), 3) [m] of the :data:`LEG_SAMPLES` of legs placed
+    as in :func:`leg_stretch` with their foot centres at foot (..., 3) [m] (rel_xy, rel_z in
+    the trunk's frame, :func:`trunk_relative`); heading (2,) the trunk's heading; pitch (...)
+    [rad] its nose-up pitch. The knee from the planar inverse kinematics of :func:`hfe_angle`;
+    the leg's plane is the trunk's sagittal plane, tilted only by the HAA (its vertical share
+    -rel_z / |(rel_y, rel_z)|): exact for the knee's height and position along the heading with
+    the HAA at 0 (tests/test_kinematic_terms.py checks it against MuJoCo); across the heading
+    the points are taken at the foot's."""
     u, w = rel_xy[..., 0], rel_xy[..., 1]
     rho = np.sqrt(w * w + rel_z**2)
     r = np.maximum(rho - hfe_offset, 0.0)
@@ -352,18 +351,33 @@ def leg_clearance(rel_xy: NDArray, rel_z: NDArray, foot: NDArray, heading: NDArr
     uk, rk = -thigh * np.sin(th), thigh * np.cos(th)
     cz = -rel_z / np.maximum(rho, 1e-9)
     ca, sp = np.cos(pitch), np.sin(pitch)
-    out = np.zeros(np.shape(u))
-    for pos, part in LEG_SAMPLES:
+    out = np.empty((*np.shape(u), len(LEG_SAMPLES), 3))
+    for k, (pos, _) in enumerate(LEG_SAMPLES):
         if pos <= 1.0:
             up, rp = u + (uk - u) * pos, r + (rk - r) * pos
         else:
             up, rp = uk * (2.0 - pos), rk * (2.0 - pos)
         du, dz = up - u, (r - rp) * cz  # from the foot, trunk frame
         along = du * ca - dz * sp
-        px = foot[..., 0] + along * heading[0]
-        py = foot[..., 1] + along * heading[1]
-        pz = foot[..., 2] + du * sp + dz * ca
-        out += np.maximum(height(px, py) + radii[part] + margin - pz, 0.0)
+        out[..., k, 0] = foot[..., 0] + along * heading[0]
+        out[..., k, 1] = foot[..., 1] + along * heading[1]
+        out[..., k, 2] = foot[..., 2] + du * sp + dz * ca
+    return out
+
+
+def leg_clearance(rel_xy: NDArray, rel_z: NDArray, foot: NDArray, heading: NDArray,
+                  pitch: NDArray, height, hfe_offset: float, thigh: float, shank: float,
+                  sign: NDArray | float, radii: dict[str, float], margin: float) -> NDArray:
+    """How deep [m] (...) the leg's :data:`LEG_SAMPLES` (:func:`leg_points`) dip below their
+    capsule's radius plus margin above the terrain height(x, y) [m], summed. A hind knee points
+    forward: a hind foot planned just before a riser puts its shank across the edge; a front
+    foot just past a riser going down, the same."""
+    pts = leg_points(rel_xy, rel_z, foot, heading, pitch, hfe_offset, thigh, shank, sign)
+    rad = np.array([radii[part] for _, part in LEG_SAMPLES])
+    dip = np.maximum(height(pts[..., 0], pts[..., 1]) + rad + margin - pts[..., 2], 0.0)
+    out = np.zeros(dip.shape[:-1])
+    for k in range(len(LEG_SAMPLES)):  # in order, as the kernel adds them
+        out += dip[..., k]
     return out
 
 
