@@ -152,7 +152,7 @@ def test_leg_points_put_the_knee_where_mujoco_does_with_the_trunk_pitched():
     m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
     d = mujoco.MjData(m)
     rng = np.random.default_rng(4)
-    knee = [k for k, (_, part) in enumerate(LEG_SAMPLES) if part == "thigh"][0]  # pos 1.0
+    knee = next(k for k, (_, part) in enumerate(LEG_SAMPLES) if part == "thigh")  # pos 1.0
     assert LEG_SAMPLES[knee][0] == 1.0
     checked = 0
     for _, leg, q, _, _ in _random_leg_poses(5, per_leg=10):
@@ -260,5 +260,5 @@ def test_an_unknown_cost_weight_is_refused_with_its_key():
     from locoplan.errors import ConfigError
     from locoplan.planning.rollout import build
 
-    with pytest.raises(ConfigError, match="planner.weights.velocty"):
+    with pytest.raises(ConfigError, match=r"planner\.weights\.velocty"):
         build(compose_config(["+planner.weights.velocty=1.0"]))
