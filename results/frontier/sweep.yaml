@@ -1,9 +1,9 @@
 name: frontier
-started: '2026-12-18T14:27:17+00:00'
+started: '2026-12-18T16:04:28+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
-- gait.velocity=0.20,0.25,0.30
+- gait.velocity=0.2,0.25,0.3
 seeds: 20
 grid:
   base_overrides:
@@ -25,7 +25,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
+  commit: 1d4ea3b44b219bf4e0601162ae1263467313b841
   dirty: false
 versions:
   python: 3.11.7
@@ -127,6 +127,7 @@ base_config:
     lateral_from_path: true
     foothold_search_step: 0.02
     swing_speed_max: 1.8
+    leg_clearance: 0.02
     pendulum_length:
     - 0.48
     - 0.64
@@ -147,6 +148,8 @@ base_config:
       region: 10000.0
       reach: 10000.0
       swing_speed: 10000.0
+      clearance: 10000.0
+      next_swing: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -199,6 +202,8 @@ base_config:
     apex_window:
     - 0.35
     - 0.65
+    swing_clearance: 0.03
+    swing_apex_extra: 0.15
     reflex_lift: 0.05
   errors:
     map:
@@ -278,13 +283,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-18T14:18:42+00:00'
-  overrides:
-  - planner=coupled,decoupled
-  - terrain=paper_stones
-  - gait.velocity=0.20,0.25,0.30
-  seeds: 10
-  git:
-    commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
-    dirty: false
+previous_runs: []

@@ -1,7 +1,7 @@
-name: gap30
-started: '2026-12-18T14:29:09+00:00'
+name: ablation_gap30
+started: '2026-12-18T15:58:50+00:00'
 overrides:
-- planner=coupled,decoupled
+- planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=gap
 - terrain.gap_width=0.30
 seeds: 20
@@ -11,10 +11,14 @@ grid:
   - terrain.gap_width=0.30
   swept:
     planner:
+    - coupled_guess
+    - coupled_fixed_T
+    - coupled_small_box
     - coupled
     - decoupled
-  points: 2
-  trials: 40
+    - decoupled_v1
+  points: 6
+  trials: 120
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
@@ -22,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
+  commit: 1d4ea3b44b219bf4e0601162ae1263467313b841
   dirty: false
 versions:
   python: 3.11.7
@@ -124,6 +128,7 @@ base_config:
     lateral_from_path: true
     foothold_search_step: 0.02
     swing_speed_max: 1.8
+    leg_clearance: 0.02
     pendulum_length:
     - 0.48
     - 0.64
@@ -144,6 +149,8 @@ base_config:
       region: 10000.0
       reach: 10000.0
       swing_speed: 10000.0
+      clearance: 10000.0
+      next_swing: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -196,6 +203,8 @@ base_config:
     apex_window:
     - 0.35
     - 0.65
+    swing_clearance: 0.03
+    swing_apex_extra: 0.15
     reflex_lift: 0.05
   errors:
     map:
@@ -275,13 +284,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-18T14:20:29+00:00'
-  overrides:
-  - planner=coupled,decoupled
-  - terrain=gap
-  - terrain.gap_width=0.30
-  seeds: 10
-  git:
-    commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
-    dirty: false
+previous_runs: []

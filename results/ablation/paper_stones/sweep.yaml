@@ -1,7 +1,7 @@
-name: abl_ps
-started: '2026-12-18T14:21:41+00:00'
+name: ablation_paper_stones
+started: '2026-12-18T15:42:38+00:00'
 overrides:
-- planner=coupled,coupled_fixed_T,coupled_guess,coupled_small_box,decoupled,decoupled_v1
+- planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=paper_stones
 seeds: 20
 grid:
@@ -9,10 +9,10 @@ grid:
   - terrain=paper_stones
   swept:
     planner:
-    - coupled
-    - coupled_fixed_T
     - coupled_guess
+    - coupled_fixed_T
     - coupled_small_box
+    - coupled
     - decoupled
     - decoupled_v1
   points: 6
@@ -24,7 +24,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
+  commit: 1d4ea3b44b219bf4e0601162ae1263467313b841
   dirty: false
 versions:
   python: 3.11.7
@@ -126,6 +126,7 @@ base_config:
     lateral_from_path: true
     foothold_search_step: 0.02
     swing_speed_max: 1.8
+    leg_clearance: 0.02
     pendulum_length:
     - 0.48
     - 0.64
@@ -146,6 +147,8 @@ base_config:
       region: 10000.0
       reach: 10000.0
       swing_speed: 10000.0
+      clearance: 10000.0
+      next_swing: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -198,6 +201,8 @@ base_config:
     apex_window:
     - 0.35
     - 0.65
+    swing_clearance: 0.03
+    swing_apex_extra: 0.15
     reflex_lift: 0.05
   errors:
     map:
@@ -277,14 +282,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-18T13:47:53+00:00'
-  overrides:
-  - planner=coupled_guess,coupled_small_box
-  - terrain=paper_stones
-  seeds: 20
-  git:
-    commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
-    dirty: false
-shared_trials: the 40 trials of ps_offset with errors.map.offset_xy=0 (no error model
-  on), copied here
+previous_runs: []

@@ -1,7 +1,7 @@
-name: abl_s12
-started: '2026-12-18T14:23:32+00:00'
+name: ablation_stones12
+started: '2026-12-18T15:49:06+00:00'
 overrides:
-- planner=coupled,coupled_fixed_T,coupled_guess,coupled_small_box,decoupled,decoupled_v1
+- planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=stepping_stones
 - terrain.pos_jitter=0.12
 seeds: 20
@@ -11,10 +11,10 @@ grid:
   - terrain.pos_jitter=0.12
   swept:
     planner:
-    - coupled
-    - coupled_fixed_T
     - coupled_guess
+    - coupled_fixed_T
     - coupled_small_box
+    - coupled
     - decoupled
     - decoupled_v1
   points: 6
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
+  commit: 1d4ea3b44b219bf4e0601162ae1263467313b841
   dirty: false
 versions:
   python: 3.11.7
@@ -137,6 +137,7 @@ base_config:
     lateral_from_path: true
     foothold_search_step: 0.02
     swing_speed_max: 1.8
+    leg_clearance: 0.02
     pendulum_length:
     - 0.48
     - 0.64
@@ -157,6 +158,8 @@ base_config:
       region: 10000.0
       reach: 10000.0
       swing_speed: 10000.0
+      clearance: 10000.0
+      next_swing: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -209,6 +212,8 @@ base_config:
     apex_window:
     - 0.35
     - 0.65
+    swing_clearance: 0.03
+    swing_apex_extra: 0.15
     reflex_lift: 0.05
   errors:
     map:
@@ -288,15 +293,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-18T13:50:19+00:00'
-  overrides:
-  - planner=coupled_guess,coupled_small_box
-  - terrain=stepping_stones
-  - terrain.pos_jitter=0.12
-  seeds: 20
-  git:
-    commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
-    dirty: false
-shared_trials: the 40 trials of s12_offset with errors.map.offset_xy=0 (no error model
-  on), copied here
+previous_runs: []
