@@ -76,13 +76,12 @@ _NS = 17  # swing speed samples, as horizon.SWING_SAMPLES
 
 
 @njit(cache=True, inline="always")
-def _hfe_out(u, r, d, l1, l2, lo, hi, sign):
-    """HFE angle outside [lo, hi] as the knee's arc [m] of a foot u along and r down the leg's
-    plane, d from the HFE (horizon.hfe_excess)."""
+def _theta(u, r, d, l1, l2, sign):
+    """HFE angle [rad] of a foot u along and r down the leg's plane, d from the HFE
+    (horizon.hfe_angle)."""
     dd = max(d, 1e-9)
     ca = min(max((l1 * l1 + dd * dd - l2 * l2) / (2.0 * l1 * dd), -1.0), 1.0)
-    th = math.atan2(-u, r) + sign * math.acos(ca)
-    return l1 * (max(lo - th, 0.0) + max(th - hi, 0.0))
+    return math.atan2(-u, r) + sign * math.acos(ca)
 
 
 @njit(cache=True, inline="always")
@@ -120,17 +119,12 @@ def _trunk_rel(fx, fy, fz, cx, cy, ground, pitch, hu, hw, hz, h_com, R):
 
 
 @njit(cache=True, inline="always")
-def _leg_dip(fx, fy, fz, u, w, dz, hdx, hdy, pitch, hfe, l1, l2, sign, z, x0, y0, res, rs, rt,
-             margin):
+def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, x0, y0, res, rs, rt, margin):
     """How deep [m] the leg's sample points (horizon.LEG_SAMPLES) dip below their capsule's
     radius plus margin above the terrain z (horizon.leg_clearance), the foot centre at
-    (fx, fy, fz), u along, w across and dz above its hip in the trunk's frame (_trunk_rel), the
-    trunk heading (hdx, hdy) and pitched nose up by pitch."""
-    rho = math.sqrt(w * w + dz * dz)
-    r = max(rho - hfe, 0.0)
-    d = max(math.sqrt(u * u + r * r), 1e-9)
-    ca = min(max((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d), -1.0), 1.0)
-    th = math.atan2(-u, r) + sign * math.acos(ca)
+    (fx, fy, fz), u along and r down the leg's plane from the HFE, rho from the HAA axis, dz
+    above the hip in the trunk's frame (_trunk_rel), th the HFE angle (_theta), the trunk
+    heading (hdx, hdy) and pitched nose up by pitch."""
     uk, rk = -l1 * math.sin(th), l1 * math.cos(th)
     cz = -dz / max(rho, 1e-9)
     cp, sp = math.cos(pitch), math.sin(pitch)
@@ -154,34 +148,29 @@ def _leg_dip(fx, fy, fz, u, w, dz, hdx, hdy, pitch, hfe, l1, l2, sign, z, x0, y0
 
 
 @njit(cache=True, inline="always")
-def _reach_excess(feet, hips, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2):
-    """Summed excess over reach_max [m] of the four legs' stretch (horizon.leg_stretch) plus
-    their HFE angles outside their ranges as the knee's arc (horizon.hfe_excess), the trunk at
-    (cx, cy), h_com over ground, pitched by pitch."""
+def _stance(feet, hips, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2, dip_on, z,
+            x0, y0, res, footr, rs, rt, margin):
+    """(reach, dip) [m] of the four legs on the ground, the trunk at (cx, cy), h_com over
+    ground, pitched by pitch: the summed excess over reach_max of their stretch
+    (horizon.leg_stretch) plus their HFE angles outside their ranges as the knee's arc
+    (horizon.hfe_excess); and (if dip_on, else 0) their summed dip into the terrain (_dip).
+    One inverse kinematics a leg for both."""
     e = 0.0
+    e_dip = 0.0
     for f in range(4):
         u, w, dz = _trunk_rel(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground, pitch,
                               hips[f, 0], hips[f, 1], hips[f, 2], h_com, R)
-        r = max(math.sqrt(w * w + dz * dz) - hfe, 0.0)
+        rho = math.sqrt(w * w + dz * dz)
+        r = max(rho - hfe, 0.0)
         d = math.sqrt(u * u + r * r)
         if d > reach_max:
             e += d - reach_max
-        e += _hfe_out(u, r, d, l1, l2, hips[f, 3], hips[f, 4], hips[f, 5])
-    return e
-
-
-@njit(cache=True, inline="always")
-def _stance_dip(feet, hips, R, cx, cy, ground, pitch, h_com, hfe, l1, l2, z, x0, y0, res,
-                footr, rs, rt, margin):
-    """Summed dip [m] of the four legs on the ground into the terrain (_leg_dip), placed as in
-    _reach_excess."""
-    e = 0.0
-    for f in range(4):
-        u, w, dz = _trunk_rel(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground, pitch,
-                              hips[f, 0], hips[f, 1], hips[f, 2], h_com, R)
-        e += _leg_dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, w, dz, R[0, 0], R[1, 0],
-                      pitch, hfe, l1, l2, hips[f, 5], z, x0, y0, res, rs, rt, margin)
-    return e
+        th = _theta(u, r, d, l1, l2, hips[f, 5])
+        e += l1 * (max(hips[f, 3] - th, 0.0) + max(th - hips[f, 4], 0.0))
+        if dip_on:
+            e_dip += _dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, r, rho, dz, th,
+                          R[0, 0], R[1, 0], pitch, l1, z, x0, y0, res, rs, rt, margin)
+    return e, e_dip
 
 
 @njit(cache=True)
@@ -209,12 +198,13 @@ def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0,
         gk, pk = g0 + (g1 - g0) * bh, p0 + (p1 - p0) * bh
         uu, ww, ddz = _trunk_rel(qx, qy, pz, csx, csy, gk, pk, hips[i, 0], hips[i, 1],
                                  hips[i, 2], h_com, R)
-        rr = max(math.sqrt(ww * ww + ddz * ddz) - hfe, 0.0)
-        hmax = max(hmax, _hfe_out(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 3],
-                                  hips[i, 4], hips[i, 5]))
+        rho = math.sqrt(ww * ww + ddz * ddz)
+        rr = max(rho - hfe, 0.0)
+        th = _theta(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 5])
+        hmax = max(hmax, l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0)))
         if dip_on:
-            dmax = max(dmax, _leg_dip(qx, qy, pz + footr, uu, ww, ddz, R[0, 0], R[1, 0], pk,
-                                      hfe, l1, l2, hips[i, 5], z, x0g, y0g, res, rs, rt, legm))
+            dmax = max(dmax, _dip(qx, qy, pz + footr, uu, rr, rho, ddz, th, R[0, 0], R[1, 0],
+                                  pk, l1, z, x0g, y0g, res, rs, rt, legm))
     return hmax, dmax
 
 
@@ -386,12 +376,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             sb = (sxx * syz - sxy * sxz) / det
             if j == 0:  # the trunk at the phase start (later: the previous phase's end)
                 g_s, p_s = _frame(feet, x, y, hdx, hdy, follow)
-                r_end = _reach_excess(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
-                                      l2)
-                d_end = 0.0
-                if dip_on:
-                    d_end = _stance_dip(feet, hips, R, x, y, g_s, p_s, h_nom, hfe, l1, l2, z,
-                                        x0g, y0g, res, footr, rs, rt, legm)
+                r_end, d_end = _stance(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
+                                       l2, dip_on, z, x0g, y0g, res, footr, rs, rt, legm)
             e_reach += r_end
             e_clear += d_end
             dx0, dy0 = x - px, y - py
@@ -527,11 +513,12 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     # the leg at that lift-off (horizon.HorizonModel._next_swing)
                     uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0],
                                              hips[i, 1], hips[i, 2], h_nom, R)
-                    rr = max(math.sqrt(ww * ww + ddz * ddz) - hfe, 0.0)
-                    e_next += _hfe_out(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 3],
-                                       hips[i, 4], hips[i, 5])
-                    e_next += _leg_dip(fx, fy, fz + footr, uu, ww, ddz, hdx, hdy, p_l, hfe, l1,
-                                       l2, hips[i, 5], z, x0g, y0g, res, rs, rt, legm)
+                    rho = math.sqrt(ww * ww + ddz * ddz)
+                    rr = max(rho - hfe, 0.0)
+                    th = _theta(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 5])
+                    e_next += l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0))
+                    e_next += _dip(fx, fy, fz + footr, uu, rr, rho, ddz, th, hdx, hdy, p_l, l1,
+                                   z, x0g, y0g, res, rs, rt, legm)
                 e_reach += hmax
                 e_clear += dmax
                 vpk /= Tj
@@ -539,12 +526,10 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     e_swing += vpk - v_swing
             else:
                 g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
-            r_end = _reach_excess(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
-                                  l2)
+            r_end, d_end = _stance(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
+                                   l2, dip_on, z, x0g, y0g, res, footr, rs, rt, legm)
             e_reach += r_end
             if dip_on:
-                d_end = _stance_dip(feet, hips, R, xe, ye, g_e, p_e, h_nom, hfe, l1, l2, z, x0g,
-                                    y0g, res, footr, rs, rt, legm)
                 e_clear += d_end
             g_s, p_s = g_e, p_e
             t_acc += Tj
