@@ -150,6 +150,10 @@ TERMINATED_PLAN = """
 import os, signal, sys, time
 import locoplan.experiment.trial as trial
 
+# Ctrl-C as a terminal delivers it: a shell starts background jobs (CI's, nohup's) with SIGINT
+# ignored, and Python then installs no KeyboardInterrupt handler
+signal.signal(signal.SIGINT, signal.default_int_handler)
+
 def run_trial(cfg, out_dir, scenario=None):  # half-way through writing the trial's files
     (out_dir / "trajectory.npz").write_bytes(b"half")
     os.kill(os.getpid(), signal.SIGTERM)  # what `timeout` sends

@@ -22,9 +22,9 @@ pytestmark = pytest.mark.slow  # closed-loop trials over terrain, ~6 s each
 @pytest.mark.parametrize("overrides", [
     [],                                   # the default scenario: coupled on paper_stones
     ["terrain=gap"],                      # a 25 cm gap
-    pytest.param(["terrain=stairs", "terrain.direction=up_down"], marks=pytest.mark.xfail(
-        strict=True, reason="known failure at this commit: on the way down the trunk rolls over "
-        "(roll -0.6 rad at x = 2.07 m, seed 1); README 'Results'")),
+    # stairs up and down, the limits recorded, not scored (strict scoring: 0/20 up, README
+    # 'Results'); before the leg-terrain terms the trunk rolled over on the way down
+    ["terrain=stairs", "terrain.direction=up_down"],
     ["terrain=gap", "terrain.far_side=-0.12"],   # seed 1 lost a front foot over the near rim
 ])                                               # before feet kept their radius from edges
 def test_coupled_planner_crosses(overrides):

@@ -225,10 +225,12 @@ class SwingShape:
                           float(foot_radius))
 
 
-def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearance: float
-                   ) -> NDArray:
+def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearance: float,
+                   near: NDArray) -> NDArray:
     """Lowest apex (...) [m] with which a swing of apex time sa keeps its sole clearance above
-    every obstacle among the path's interior ground samples inner (..., S - 2) (-inf: none)."""
+    every obstacle among the path's interior ground samples inner (..., S - 2) (-inf: none);
+    near (...): the fraction of the step, from either end, that is the foot's own footprint
+    (not an obstacle: on a perceived map its noise would be)."""
     si = SWING_SAMPLES[1:-1]
     first = si < sa
     q = np.where(first, _quintic_blend(np.minimum(si / sa, 1.0)),
@@ -237,7 +239,9 @@ def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearanc
     need = inner + clearance
     req = np.where(first, zref + (need - zref) / np.maximum(q, 1e-9),
                    (need - zref * q) / np.maximum(1.0 - q, 1e-9))
-    return np.where(inner > zref + OBSTACLE_STEP, req, -np.inf).max(axis=-1)
+    b = _BLEND[1:-1]
+    away = np.where(first, b >= near[..., None], 1.0 - b >= near[..., None])
+    return np.where((inner > zref + OBSTACLE_STEP) & away, req, -np.inf).max(axis=-1)
 
 
 def _quintic_blend(q: NDArray) -> NDArray:
@@ -246,25 +250,27 @@ def _quintic_blend(q: NDArray) -> NDArray:
 
 def swing_shape(lift: NDArray, land: NDArray, height, step_height: float, s_default: float,
                 shape: SwingShape) -> tuple[NDArray, NDArray]:
-    """Apex height (...) [m] and apex time (...) of the executed swing between the contact
-    points lift and land (..., 3) [m] over the ground height(x, y) a foot meets (the terrain
-    dilated by the foot's radius, HeightMap.dilated): the apex step_height above the highest of
-    the ends and the ground along the path, at s_default; where that would not clear an
-    obstacle on the path (ground above the lift-off while rising, above the touch-down while
-    coming down) by shape.clearance, the apex time among shape.options that needs the lowest
-    apex, and the apex raised to what it needs, by at most shape.extra. A foot just before a
-    riser must be over its edge before it gets there: a late apex (a front leg's) reaches the
-    edge at half height."""
+    """Apex height (...) [m] and apex time (...) of the executed swing between the contact points
+    lift and land (..., 3) [m] over the ground height(x, y) a foot meets (the terrain dilated by the
+    foot's radius, HeightMap.dilated): the apex step_height above the highest of the ends and the
+    ground along the path, at s_default; where that would not clear an obstacle on the path (ground
+    above the lift-off while rising, above the touch-down while coming down, beyond the foot's
+    diameter from either end) by shape.clearance, the apex time among shape.options that needs the
+    lowest apex, and the apex raised to what it needs, by at most shape.extra. A foot just before a
+    riser must be over its edge before it gets there: a late apex (a front leg's) reaches the edge
+    at half height."""
     d = land[..., :2] - lift[..., :2]
     xy = lift[..., None, :2] + d[..., None, :] * _BLEND[1:-1, None]
     inner = height(xy[..., 0], xy[..., 1])
     z0, z1 = lift[..., 2], land[..., 2]
     apex0 = np.maximum(np.maximum(z0, z1), inner.max(axis=-1)) + step_height
-    req = _required_apex(inner, z0, z1, s_default, shape.clearance)
+    # the foot's own footprint at either end (its diameter) is not an obstacle
+    near = 2.0 * shape.radius / np.maximum(np.sqrt((d * d).sum(-1)), 1e-9)
+    req = _required_apex(inner, z0, z1, s_default, shape.clearance, near)
     best_s = np.full(np.shape(z0), float(s_default))
     best = req
     for sa in shape.options:
-        r = _required_apex(inner, z0, z1, sa, shape.clearance)
+        r = _required_apex(inner, z0, z1, sa, shape.clearance, near)
         better = r < best - 1e-12
         best_s, best = np.where(better, sa, best_s), np.where(better, r, best)
     ok = req <= apex0

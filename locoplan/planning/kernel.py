@@ -214,16 +214,18 @@ def _blend(q):
 
 
 @njit(cache=True)
-def _required_apex(g, z0, z1, sa, clear):
-    """horizon._required_apex for one swing: g (_NS,) the path's ground, ends unused."""
+def _required_apex(g, z0, z1, sa, clear, near):
+    """horizon._required_apex for one swing: g (_NS,) the path's ground, ends unused; near the
+    fraction of the step that is the foot's own footprint at either end."""
     best = -math.inf
     for k in range(1, _NS - 1):
         si = k / (_NS - 1.0)
+        b = si * si * si * (10 - 15 * si + 6 * si * si)
         if si < sa:
-            q, zref = _blend(min(si / sa, 1.0)), z0
+            q, zref, away = _blend(min(si / sa, 1.0)), z0, b >= near
         else:
-            q, zref = _blend(min(max((si - sa) / (1.0 - sa), 0.0), 1.0)), z1
-        if g[k] > zref + OBSTACLE_STEP:
+            q, zref, away = _blend(min(max((si - sa) / (1.0 - sa), 0.0), 1.0)), z1, 1.0 - b >= near
+        if away and g[k] > zref + OBSTACLE_STEP:
             need = g[k] + clear
             if si < sa:
                 r = zref + (need - zref) / max(q, 1e-9)
@@ -247,13 +249,14 @@ def _swing_shape(lx, ly, z0, fx, fy, z1, zf, x0, y0, res, step_h, s_def, params,
         gmax = max(gmax, gk)
     apex0 = max(max(z0, z1), gmax) + step_h
     clear = params[_P_SWCLEAR]
-    req = _required_apex(g, z0, z1, s_def, clear)
+    near = 2.0 * params[_P_FOOTR] / max(math.sqrt(dx * dx + dy * dy), 1e-9)
+    req = _required_apex(g, z0, z1, s_def, clear, near)
     if req <= apex0:
         return apex0, s_def
     best, best_s = req, s_def
     for o in range(int(params[_P_NOPT])):
         sa = params[_P_OPT + o]
-        r = _required_apex(g, z0, z1, sa, clear)
+        r = _required_apex(g, z0, z1, sa, clear, near)
         if r < best - 1e-12:
             best, best_s = r, sa
     return min(max(best, apex0), apex0 + params[_P_SWEXTRA]), best_s
