@@ -1,5 +1,5 @@
 name: frontier
-started: '2026-12-18T16:04:28+00:00'
+started: '2026-12-18T16:57:41+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -25,7 +25,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 1d4ea3b44b219bf4e0601162ae1263467313b841
+  commit: 661b20bfb67187f66cdf31c6acdbd54ea4a2bbdf
   dirty: false
 versions:
   python: 3.11.7

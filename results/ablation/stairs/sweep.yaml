@@ -1,5 +1,5 @@
 name: ablation_stairs
-started: '2026-12-18T15:38:24+00:00'
+started: '2026-12-18T16:53:52+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=stairs
@@ -24,7 +24,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 1d4ea3b44b219bf4e0601162ae1263467313b841
+  commit: 661b20bfb67187f66cdf31c6acdbd54ea4a2bbdf
   dirty: false
 versions:
   python: 3.11.7
