@@ -95,16 +95,22 @@ def build_force_qp(
     G: precomputed cone_rows(normals, mu), to skip rebuilding them (normals is then unused).
     """
     n = A.shape[1] // 3
-    S = np.asarray(wrench_weight, dtype=float)
-    P = 2.0 * (A.T * S) @ A
-    P[np.diag_indices_from(P)] += 2.0 * reg
-    c = -2.0 * A.T @ (S * b)
     if G is None:
         if normals is None:
             raise ValueError("force QP: give the foot normals or their cone rows G")
         G = cone_rows(normals, mu)
-    h_l = np.full((n, 5), -np.inf)
-    h_u = np.zeros((n, 5))
+    return _assemble(A, b, G, fz_min, fz_max, np.asarray(wrench_weight, dtype=float), reg,
+                     np.diag_indices(3 * n), np.full((n, 5), -np.inf), np.zeros((n, 5)))
+
+
+def _assemble(A: NDArray, b: NDArray, G: NDArray, fz_min: NDArray, fz_max: NDArray, S: NDArray,
+              reg: float, diag: tuple[NDArray, ...], h_l: NDArray, h_u: NDArray
+              ) -> ForceQPProblem:
+    """The QP of build_force_qp from the wrench matrix A, into the bound arrays h_l, h_u (n, 5)
+    (their cone rows at -inf and 0; the normal-force column is written here)."""
+    P = 2.0 * (A.T * S) @ A
+    P[diag] += 2.0 * reg
+    c = -2.0 * A.T @ (S * b)
     h_l[:, 4] = fz_min
     h_u[:, 4] = fz_max
     return ForceQPProblem(P=P, c=c, G=G, h_l=h_l.ravel(), h_u=h_u.ravel())
@@ -115,8 +121,8 @@ class ForceQPBuilder:
 
     mu, wrench_weight and reg are fixed; per stance-foot count n it keeps the wrench matrix's
     constant identity blocks, the P diagonal's indices and the bound arrays (h_l's cone rows
-    at -inf, h_u's at 0), and fills only what a tick changes. The arithmetic is
-    build_force_qp's, expression for expression, so the problem is bitwise the same. The
+    at -inf, h_u's at 0), and fills only what a tick changes. The assembly is build_force_qp's
+    (one function, _assemble), so the problem is bitwise the same. The
     problem's h_l and h_u are this builder's arrays: valid until its next call (piqp copies
     them at setup and update).
     """
@@ -153,16 +159,9 @@ class ForceQPBuilder:
         """build_force_qp(wrench_matrix(feet, com), b, ..., G=G) for feet (n, 3) [m], com (3,)
         [m], b (6,), G the cone rows of the feet (cone_rows(normals, mu)), fz_min, fz_max (n,)
         [N]."""
-        n = len(feet)
         A = self.wrench_matrix(feet, com)
-        _, diag, h_l, h_u = self._arrays(n)
-        S = self.S
-        P = 2.0 * (A.T * S) @ A
-        P[diag] += 2.0 * self.reg
-        c = -2.0 * A.T @ (S * b)
-        h_l[:, 4] = fz_min
-        h_u[:, 4] = fz_max
-        return ForceQPProblem(P=P, c=c, G=G, h_l=h_l.ravel(), h_u=h_u.ravel())
+        _, diag, h_l, h_u = self._arrays(len(feet))
+        return _assemble(A, b, G, fz_min, fz_max, self.S, self.reg, diag, h_l, h_u)
 
 
 class QPSolveError(RuntimeError):
