@@ -75,6 +75,15 @@ OBSTACLE_STEP = 0.005  # [m] as horizon.OBSTACLE_STEP
 _NS = 17  # swing speed samples, as horizon.SWING_SAMPLES
 
 
+def _sample_blend(k: int) -> float:
+    s = k / (_NS - 1.0)
+    return s * s * s * (10 - 15 * s + 6 * s * s)
+
+
+_SB = np.array([_sample_blend(k) for k in range(_NS)])
+"""The swing's x/y quintic at each sample (a constant table; _blend's arithmetic)."""
+
+
 @njit(cache=True, inline="always")
 def _theta(u, r, d, l1, l2, sign):
     """HFE angle [rad] of a foot u along and r down the leg's plane, d from the HFE
@@ -85,23 +94,45 @@ def _theta(u, r, d, l1, l2, sign):
 
 
 @njit(cache=True, inline="always")
+def _plane(feet, idx):
+    """Least-squares plane z = a x + b y through the feet idx (CCW indices, -1: none) of feet
+    (4, 3): (its centroid x, y, z, a, b)."""
+    m = 0
+    mx = 0.0
+    my = 0.0
+    mz = 0.0
+    for k in range(4):
+        f = idx[k]
+        if f >= 0:
+            mx += feet[f, 0]
+            my += feet[f, 1]
+            mz += feet[f, 2]
+            m += 1
+    mx /= m
+    my /= m
+    mz /= m
+    sxx = syy = sxy = sxz = syz = 0.0
+    for k in range(4):
+        f = idx[k]
+        if f >= 0:
+            ax, ay, az = feet[f, 0] - mx, feet[f, 1] - my, feet[f, 2] - mz
+            sxx += ax * ax
+            syy += ay * ay
+            sxy += ax * ay
+            sxz += ax * az
+            syz += ay * az
+    det = sxx * syy - sxy * sxy + 1e-12
+    return mx, my, mz, (syy * sxz - sxy * syz) / det, (sxx * syz - sxy * sxz) / det
+
+
+_ALL4 = np.arange(4)
+
+
+@njit(cache=True, inline="always")
 def _frame(feet, cx, cy, hdx, hdy, follow):
     """horizon.stance_frame: (ground under (cx, cy) [m], nose-up pitch [rad]) of the plane
     through the four contact points feet (4, 3)."""
-    mx = (feet[0, 0] + feet[1, 0] + feet[2, 0] + feet[3, 0]) / 4.0
-    my = (feet[0, 1] + feet[1, 1] + feet[2, 1] + feet[3, 1]) / 4.0
-    mz = (feet[0, 2] + feet[1, 2] + feet[2, 2] + feet[3, 2]) / 4.0
-    sxx = syy = sxy = sxz = syz = 0.0
-    for f in range(4):
-        ax, ay, az = feet[f, 0] - mx, feet[f, 1] - my, feet[f, 2] - mz
-        sxx += ax * ax
-        syy += ay * ay
-        sxy += ax * ay
-        sxz += ax * az
-        syz += ay * az
-    det = sxx * syy - sxy * sxy + 1e-12
-    a = (syy * sxz - sxy * syz) / det
-    b = (sxx * syz - sxy * sxz) / det
+    mx, my, mz, a, b = _plane(feet, _ALL4)
     return mz + a * (cx - mx) + b * (cy - my), follow * math.atan(a * hdx + b * hdy)
 
 
@@ -191,7 +222,7 @@ def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0,
             pz = lz + up * _blend(sk / sap)
         else:
             pz = apex - down * _blend((sk - sap) / (1.0 - sap))
-        bh = _blend(sk)
+        bh = _SB[k]
         qx = lx + (fx - lx) * bh
         qy = ly + (fy - ly) * bh
         csx, csy = x0c + (x1c - x0c) * sk, y0c + (y1c - y0c) * sk
@@ -220,7 +251,7 @@ def _required_apex(g, z0, z1, sa, clear, near):
     best = -math.inf
     for k in range(1, _NS - 1):
         si = k / (_NS - 1.0)
-        b = si * si * si * (10 - 15 * si + 6 * si * si)
+        b = _SB[k]
         if si < sa:
             q, zref, away = _blend(min(si / sa, 1.0)), z0, b >= near
         else:
@@ -242,8 +273,7 @@ def _swing_shape(lx, ly, z0, fx, fy, z1, zf, x0, y0, res, step_h, s_def, params,
     dx, dy = fx - lx, fy - ly
     gmax = -math.inf
     for k in range(1, _NS - 1):
-        sk = k / (_NS - 1.0)
-        b = sk * sk * sk * (10 - 15 * sk + 6 * sk * sk)
+        b = _SB[k]
         gk = _bilinear(zf, x0, y0, res, lx + dx * b, ly + dy * b)
         g[k] = gk
         gmax = max(gmax, gk)
@@ -350,33 +380,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         for j in range(H):
             Tj = T[j]
             # plane through the support feet -> pendulum height and omega
-            m = 0
-            mx = 0.0
-            my = 0.0
-            mz = 0.0
-            for k in range(4):
-                f = support[j, k]
-                if f >= 0:
-                    mx += feet[f, 0]
-                    my += feet[f, 1]
-                    mz += feet[f, 2]
-                    m += 1
-            mx /= m
-            my /= m
-            mz /= m
-            sxx = syy = sxy = sxz = syz = 0.0
-            for k in range(4):
-                f = support[j, k]
-                if f >= 0:
-                    ax, ay, az = feet[f, 0] - mx, feet[f, 1] - my, feet[f, 2] - mz
-                    sxx += ax * ax
-                    syy += ay * ay
-                    sxy += ax * ay
-                    sxz += ax * az
-                    syz += ay * az
-            det = sxx * syy - sxy * sxy + 1e-12
-            sa = (syy * sxz - sxy * syz) / det
-            sb = (sxx * syz - sxy * sxz) / det
+            _, _, _, sa, sb = _plane(feet, support[j])  # the slopes: the CoP lies on it
             if j == 0:  # the trunk at the phase start (later: the previous phase's end)
                 g_s, p_s = _frame(feet, x, y, hdx, hdy, follow)
                 r_end, d_end = _stance(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
