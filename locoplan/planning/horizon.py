@@ -88,12 +88,12 @@ def batch_distance(starts: NDArray, ends: NDArray, pts: NDArray) -> NDArray:
 
 
 def batch_plane(pts: NDArray) -> tuple[NDArray, NDArray]:
-    """Slopes (a, b), each (P,), of the least-squares planes z = a x + b y + c through P point
-    sets (P, m, 3), m >= 3, not collinear."""
-    c = pts - pts.mean(axis=1, keepdims=True)
+    """Slopes (a, b), each (...), of the least-squares planes z = a x + b y + c through point
+    sets (..., m, 3), m >= 3, not collinear."""
+    c = pts - pts.mean(axis=-2, keepdims=True)
     x, y, z = c[..., 0], c[..., 1], c[..., 2]
-    sxx, syy, sxy = (x * x).sum(1), (y * y).sum(1), (x * y).sum(1)
-    sxz, syz = (x * z).sum(1), (y * z).sum(1)
+    sxx, syy, sxy = (x * x).sum(-1), (y * y).sum(-1), (x * y).sum(-1)
+    sxz, syz = (x * z).sum(-1), (y * z).sum(-1)
     det = sxx * syy - sxy * sxy + 1e-12
     return (syy * sxz - sxy * syz) / det, (sxx * syz - sxy * sxz) / det
 
@@ -104,13 +104,8 @@ def stance_frame(feet: NDArray, com: NDArray, heading: NDArray, follow: float
     positive] the executor (control/executor.py) gives the trunk over the plane fitted through
     the four contact points feet (..., 4, 3): the plane's height at the CoM (the CoM
     height is robot.com_height above it) and follow x its slope along the heading."""
+    a, b = batch_plane(feet)
     c = feet.mean(axis=-2)
-    d = feet - c[..., None, :]
-    x, y, z = d[..., 0], d[..., 1], d[..., 2]
-    sxx, syy, sxy = (x * x).sum(-1), (y * y).sum(-1), (x * y).sum(-1)
-    sxz, syz = (x * z).sum(-1), (y * z).sum(-1)
-    det = sxx * syy - sxy * sxy + 1e-12
-    a, b = (syy * sxz - sxy * syz) / det, (sxx * syz - sxy * sxz) / det
     ground = c[..., 2] + a * (com[..., 0] - c[..., 0]) + b * (com[..., 1] - c[..., 1])
     return ground, follow * np.arctan(a * heading[0] + b * heading[1])
 
@@ -119,15 +114,16 @@ def trunk_relative(foot: NDArray, com: NDArray, ground: NDArray, pitch: NDArray,
                    h_com: float, R: NDArray) -> tuple[NDArray, NDArray]:
     """Foot centres foot (..., 3) [m] relative to their hip in the trunk's frame: (along,
     across) (..., 2) and up (...) [m], the trunk's CoM at com (..., 2), h_com above ground (...),
-    pitched by pitch (...) [rad, nose up]; hip (3,): the hip's (along, across) from the CoM and
-    its height above the ground less the foot radius, standing level (HorizonModel.hips_rel)."""
+    pitched by pitch (...) [rad, nose up]; hip (3,) or one per foot (..., 3): the hip's (along,
+    across) from the CoM and its height above the ground less the foot radius, standing level
+    (HorizonModel.hips_rel)."""
     ca, sp = np.cos(pitch), np.sin(pitch)
-    hz = hip[2] - h_com
-    along = hip[0] * ca - hz * sp
+    hz = hip[..., 2] - h_com
+    along = hip[..., 0] * ca - hz * sp
     d = foot[..., :2] - com
     du = d @ R[:, 0] - along
-    dw = d @ R[:, 1] - hip[1]
-    dz = foot[..., 2] - (ground + h_com + hip[0] * sp + hz * ca)
+    dw = d @ R[:, 1] - hip[..., 1]
+    dz = foot[..., 2] - (ground + h_com + hip[..., 0] * sp + hz * ca)
     return np.stack([du * ca + dz * sp, dw], axis=-1), dz * ca - du * sp
 
 
@@ -177,6 +173,15 @@ def apex_window(ccfg) -> tuple[float, float] | None:
     return None if aw is None else (float(aw[0]), float(aw[1]))
 
 
+def _quintic_blend(q: NDArray) -> NDArray:
+    """control/swing.py's rest-to-rest quintic, on arrays."""
+    return q**3 * (10 - 15 * q + 6 * q * q)
+
+
+_BLEND = _quintic_blend(SWING_SAMPLES)
+"""The swing's x/y quintic at SWING_SAMPLES."""
+
+
 def _z_profile(up: NDArray, down: NDArray, s_apex):
     """Height above the lift-off (..., S) and its derivative in s of the executed swing; s_apex
     a scalar or (...)."""
@@ -185,14 +190,13 @@ def _z_profile(up: NDArray, down: NDArray, s_apex):
     first = s < sa
     k = np.where(first, 1.0 / sa, 1.0 / (1.0 - sa))
     q = np.where(first, s * k, (s - sa) * k)
-    b = q**3 * (10 - 15 * q + 6 * q * q)
+    b = _quintic_blend(q)
     up, down = up[..., None], down[..., None]
     z = np.where(first, up * b, up - down * b)
     dz = np.where(first, up, down) * _dquintic(q) * k
     return z, dz
 
 
-_BLEND = SWING_SAMPLES**3 * (10 - 15 * SWING_SAMPLES + 6 * SWING_SAMPLES**2)
 OBSTACLE_STEP = 0.005
 """[m] ground this far above a swing's lift-off (while rising) or touch-down (while coming
 down) is an obstacle the foot must clear by SwingShape.clearance (our choice)."""
@@ -242,10 +246,6 @@ def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearanc
     b = _BLEND[1:-1]
     away = np.where(first, b >= near[..., None], 1.0 - b >= near[..., None])
     return np.where((inner > zref + OBSTACLE_STEP) & away, req, -np.inf).max(axis=-1)
-
-
-def _quintic_blend(q: NDArray) -> NDArray:
-    return q**3 * (10 - 15 * q + 6 * q * q)
 
 
 def swing_shape(lift: NDArray, land: NDArray, height, step_height: float, s_default: float,
@@ -467,14 +467,9 @@ class HorizonModel:
         slice(None) for all four on the last axis) with contact points foot (..., 3), the trunk
         as in :func:`trunk_relative`."""
         hips = self.hips_rel[i]
-        if hips.ndim == 1:
-            rel_xy, rel_z = trunk_relative(foot, com, ground, pitch, hips, self.h_nom, R)
-        else:
-            rel_xy, rel_z = (np.stack(v, axis=-1) for v in zip(*[  # noqa: B905
-                trunk_relative(foot[..., k, :], com, ground, pitch, hips[k], self.h_nom, R)
-                for k in range(len(hips))]))
-            rel_xy = np.moveaxis(rel_xy, -1, -2)
-            pitch = pitch[..., None]
+        if hips.ndim == 2:  # the four legs on the last axis of foot
+            com, ground, pitch = com[..., None, :], ground[..., None], pitch[..., None]
+        rel_xy, rel_z = trunk_relative(foot, com, ground, pitch, hips, self.h_nom, R)
         ex = hfe_excess(rel_xy, rel_z, self.hfe_offset, self.thigh, self.shank, self.hfe_lo[i],
                         self.hfe_hi[i], self.knee_sign[i])
         dip = leg_clearance(rel_xy, rel_z, foot + np.array([0.0, 0.0, self.foot_radius]),
