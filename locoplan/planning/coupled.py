@@ -41,12 +41,12 @@ own rule point (paper.md section 3: a change of timing or CoP moves every later 
 own rule point bounding the foothold softly (cost term 'region')."""
 
 
-
 def _costed(a: NDArray | None) -> NDArray:
     """A Trajectory field that only a rollout with costs=True fills in."""
     if a is None:
         raise ValueError("Trajectory: cost terms need a rollout with costs=True")
     return a
+
 
 @dataclass(frozen=True)
 class Problem:
@@ -245,22 +245,31 @@ class CoupledPlanner:
         each foothold shifted by df (H, 2) [m] (horizontal frame) if given."""
         g, R = self.gait, rot2(state.yaw)
         feet = {leg: np.asarray(state.feet[leg], float) for leg in CCW}
-        seq, t = [dict(feet)], 0.0
-        lateral = R[:, 1]
+        seq = [dict(feet)]
         lead = 0.0
         if self.model.neutral:  # the foothold rule at the commanded speed and nominal timing
             lead = float(neutral_lead(np.asarray(g.velocity),
                                         np.asarray(g.cycle_duration - g.swing_duration)))
+        coms = self.nominal_coms(layout, state)
         for j, leg in enumerate(layout.swing_leg):
-            t += layout.nominal[layout.t_idx[j]]
             if leg is not None:
-                com = np.asarray(state.com, float) + R[:, 0] * g.velocity * t
-                com = com - lateral * ((com - [0.0, state.lateral_ref]) @ lateral)
                 off = self.model.offsets[leg] + [lead, 0.0] + (0.0 if df is None else df[j])
-                xy = com + R @ off
+                xy = coms[j] + R @ off
                 feet[leg] = np.array([xy[0], xy[1], float(self.hm.height(xy[0], xy[1]))])
             seq.append(dict(feet))
         return seq
+
+    def nominal_coms(self, layout: Layout, state: PlanState) -> NDArray:
+        """(H, 2) [m]: the CoM at each phase end on the straight nominal path (the commanded
+        velocity along the heading from the state's CoM, on the commanded lateral line)."""
+        g, R = self.gait, rot2(state.yaw)
+        lateral = R[:, 1]
+        coms, t = np.empty((layout.horizon, 2)), 0.0
+        for j in range(layout.horizon):
+            t += layout.nominal[layout.t_idx[j]]
+            com = np.asarray(state.com, float) + R[:, 0] * g.velocity * t
+            coms[j] = com - lateral * ((com - [0.0, state.lateral_ref]) @ lateral)
+        return coms
 
     def foothold_guess(self, layout: Layout, state: PlanState) -> NDArray:
         """df (H, 2) [m]: per swing, the best cell of the foothold region around the nominal
@@ -277,15 +286,14 @@ class CoupledPlanner:
             return df
         nom = np.array([seq[j + 1][leg][:2] for j, leg in enumerate(layout.swing_leg)
                         if leg is not None])  # the swings sw, in order
-        g, R = self.gait, rot2(state.yaw)
-        t_end = np.cumsum(layout.nominal[layout.t_idx])
-        coms = np.asarray(state.com, float) + np.outer(t_end, R[:, 0] * g.velocity)
-        coms -= np.outer((coms - [0.0, state.lateral_ref]) @ R[:, 1], R[:, 1])
+        R = rot2(state.yaw)
         feet = np.array([[seq[j][lg] for lg in CCW] for j in range(layout.horizon)])
-        T = layout.nominal[layout.t_idx]
         off = costs.best_offsets(self.cm, self.hm, nom, self.boxes.foothold, self.search_step,
                                  self.terrain_threshold, self.terrain_gain,
-                                 extra=self._kinematic_score(layout, sw, coms, feet, T, R))
+                                 extra=self._kinematic_score(layout, sw,
+                                                             self.nominal_coms(layout, state),
+                                                             feet, layout.nominal[layout.t_idx],
+                                                             R))
         df[sw] = off @ rot2(state.yaw)  # world -> horizontal frame
         return df
 
