@@ -39,6 +39,20 @@ def _torques(rng, sim):
     return rng.normal(0.0, 20.0, sim.m.nu)
 
 
+def _step_both(sim, ref, tau):
+    """sim.step(tau) and the plain mj_step calls on ref, then compare what is read out."""
+    sim.step(tau, N_SUB)
+    if tau.ndim == 2:  # a motor lag's torques: one row per physics step
+        for row in tau:
+            ref.ctrl[:] = row
+            mujoco.mj_step(sim.m, ref)
+    else:
+        ref.ctrl[:] = tau
+        mujoco.mj_step(sim.m, ref, N_SUB)
+    mujoco.mj_forward(sim.m, ref)
+    _assert_same_read_out(sim.d, ref)
+
+
 def test_step_is_mj_step_then_mj_forward(flat):
     cfg, sc = flat
     sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(0))
@@ -46,18 +60,9 @@ def test_step_is_mj_step_then_mj_forward(flat):
     rng = np.random.default_rng(5)
     for k in range(30):
         if k % 3 == 2:  # a motor lag's torques: one row per physics step
-            tau = np.array([_torques(rng, sim) for _ in range(N_SUB)])
-            sim.step(tau, N_SUB)
-            for row in tau:
-                ref.ctrl[:] = row
-                mujoco.mj_step(sim.m, ref)
+            _step_both(sim, ref, np.array([_torques(rng, sim) for _ in range(N_SUB)]))
         else:
-            tau = _torques(rng, sim)
-            sim.step(tau, N_SUB)
-            ref.ctrl[:] = tau
-            mujoco.mj_step(sim.m, ref, N_SUB)
-        mujoco.mj_forward(sim.m, ref)
-        _assert_same_read_out(sim.d, ref)
+            _step_both(sim, ref, _torques(rng, sim))
 
 
 def test_step_each_is_mj_step_then_mj_forward(flat):
@@ -91,10 +96,4 @@ def test_a_state_changed_between_steps_is_stepped_from_scratch(flat):
         if k % 2:
             sim.d.qpos[2] += 0.01
             sim.d.qvel[0] += 0.05
-        ref = _plain_copy(sim)
-        tau = _torques(rng, sim)
-        sim.step(tau, N_SUB)
-        ref.ctrl[:] = tau
-        mujoco.mj_step(sim.m, ref, N_SUB)
-        mujoco.mj_forward(sim.m, ref)
-        _assert_same_read_out(sim.d, ref)
+        _step_both(sim, _plain_copy(sim), _torques(rng, sim))
