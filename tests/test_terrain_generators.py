@@ -57,6 +57,31 @@ def test_pallet_two_steps_of_ten_cm():
     np.testing.assert_allclose(hm.height(x, 0 * x), [0.0, 0.1, 0.2], atol=1e-12)
 
 
+def test_step_up_down_block_and_one_way():
+    hm = build("step", step_x=1.0, height=0.3, length=1.2)
+    x = np.array([0.5, 1.1, 2.1, 2.3, 3.0])  # block on [1.0, 2.2)
+    np.testing.assert_allclose(hm.height(x, 0 * x), [0, 0.3, 0.3, 0, 0], atol=1e-12)
+    assert hm.goal_x == pytest.approx(3.0)
+    up = build("step", step_x=1.0, height=0.3, direction="up")
+    assert up.height(2.5, 0.0) == pytest.approx(0.3) and up.goal_x == pytest.approx(1.8)
+    down = build("step", step_x=1.0, height=0.3, direction="down")
+    assert down.height(2.5, 0.0) == pytest.approx(-0.3)
+
+
+def test_hurdle_bar_at_known_x():
+    hm = build("hurdle", hurdle_x=1.0, height=0.25, thickness=0.06)
+    x = np.array([0.9, 1.0, 1.04, 1.2])  # bar on [1.0, 1.06)
+    np.testing.assert_allclose(hm.height(x, 0 * x), [0, 0.25, 0.25, 0], atol=1e-12)
+    assert hm.goal_x == pytest.approx(1.86) and hm.hole_below is None
+
+
+def test_hurdle_thinner_than_a_cell_is_refused():
+    from locoplan.errors import TerrainError
+
+    with pytest.raises(TerrainError, match=r"terrain\.thickness 0\.01: expected a bar"):
+        build("hurdle", thickness=0.01)
+
+
 def test_ramp_angle_and_normal():
     angle = np.deg2rad(10.0)
     hm = build("ramp", angle=float(angle), ramp_x=1.0, length=2.0)

@@ -22,6 +22,8 @@ GENERATORS = MappingProxyType({
     "stairs": generators.stairs,
     "pallet": generators.pallet,
     "ramp": generators.ramp,
+    "step": generators.step,
+    "hurdle": generators.hurdle,
 })
 """Generator name (``terrain.name``) -> function(cfg, rng) -> HeightMap; plus ``image``."""
 

@@ -1,4 +1,5 @@
-"""Terrain generators whose ground varies along x only: flat, gap, stairs, pallet, ramp.
+"""Terrain generators whose ground varies along x only: flat, gap, stairs, pallet, ramp, step,
+hurdle.
 
 Each takes the terrain config (a plain mapping of the keys in ``configs/terrain/<name>.yaml``)
 and the trial's random generator, and returns an unvalidated :class:`HeightMap`. World frame:
@@ -103,6 +104,11 @@ def _staircase(x: FloatArray, x0: float, rise: float, tread: float, n: int) -> F
     return rise * k
 
 
+def _block(x: FloatArray, x0: float, x1: float, h: float) -> FloatArray:
+    """``h`` [m] on ``[x0, x1)``, 0 elsewhere (edges to 1e-9 m, as :func:`_staircase`)."""
+    return np.where((x >= x0 - 1e-9) & (x < x1 - 1e-9), h, 0.0)
+
+
 def stairs(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
     """``count`` steps of ``rise`` x ``tread`` from ``first_step``: up, down, or up then down."""
     x0 = v.number(get(cfg, "first_step"), v.key("first_step"))
@@ -143,3 +149,30 @@ def ramp(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
     slope = np.tan(angle) * (1.0 if direction == "up" else -1.0)
     return profile_map(cfg, lambda x: slope * np.clip(x - x0, 0.0, length),
                        feature_end=x0 + length)
+
+
+def step(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
+    """One step of ``height`` at ``step_x``: up, down, or up onto a block ``length`` long and
+    down again (issue 15's 10 to 35 cm steps)."""
+    x0 = v.number(get(cfg, "step_x"), v.key("step_x"))
+    h = v.number(get(cfg, "height"), v.key("height"), positive=True)
+    direction = v.choice(get(cfg, "direction"), v.key("direction"), ("up", "down", "up_down"))
+    length = v.number(get(cfg, "length"), v.key("length"), positive=True)
+    if direction == "up_down":
+        return profile_map(cfg, lambda x: _block(x, x0, x0 + length, h),
+                           feature_end=x0 + length)
+    sign = 1.0 if direction == "up" else -1.0
+    return profile_map(cfg, lambda x: _staircase(x, x0, sign * h, 1.0, 1), feature_end=x0)
+
+
+def hurdle(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
+    """Flat ground with a bar of ``height`` and ``thickness`` (along x) across the path at
+    ``hurdle_x``: the legs must step over it, the trunk pass above it."""
+    x0 = v.number(get(cfg, "hurdle_x"), v.key("hurdle_x"))
+    h = v.number(get(cfg, "height"), v.key("height"), positive=True)
+    t = v.number(get(cfg, "thickness"), v.key("thickness"), positive=True)
+    res = common(cfg)["resolution"]
+    if t < res - 1e-9:
+        raise TerrainError(f"{v.key('thickness')} {t}", f"expected a bar at least one map cell "
+                           f"({res} m) thick, so that the map holds its top")
+    return profile_map(cfg, lambda x: _block(x, x0, x0 + t, h), feature_end=x0 + t)
