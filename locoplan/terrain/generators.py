@@ -18,6 +18,7 @@ import numpy as np
 from locoplan.errors import TerrainError
 from locoplan.terrain import validate as v
 from locoplan.terrain.heightmap import FloatArray, HeightMap
+from locoplan.terrain.primitives import profile_blocks
 
 MARGIN = 1.0
 """[m] map extent behind the start and past the goal (our choice)."""
@@ -58,7 +59,8 @@ def grid(x_min: float, x_max: float, y_min: float, y_max: float, res: float,
 
 def profile_map(cfg: Mapping[str, Any], profile: Callable[[FloatArray], FloatArray],
                 feature_end: float) -> HeightMap:
-    """A HeightMap whose height depends on x only: ``z[iy, ix] = profile(xs)[ix]``.
+    """A HeightMap whose height depends on x only: ``z[iy, ix] = profile(xs)[ix]``; with the
+    profile's runs as blocks when it is piecewise constant (primitives.profile_blocks).
 
     Args:
         profile: heights [m] for an array of x [m].
@@ -71,7 +73,8 @@ def profile_map(cfg: Mapping[str, Any], profile: Callable[[FloatArray], FloatArr
     xs, ys = grid(sx - MARGIN, x_end, -c["width"] / 2, c["width"] / 2, c["resolution"])
     z = np.broadcast_to(profile(xs), (ys.size, xs.size))
     return HeightMap(z=z, resolution=c["resolution"], origin=(xs[0], ys[0]), start=c["start"],
-                     goal_x=goal, hole_below=c["hole_below"], name=str(cfg["name"]))
+                     goal_x=goal, hole_below=c["hole_below"], name=str(cfg["name"]),
+                     blocks=profile_blocks(profile, xs, ys))  # None for a ramp
 
 
 def flat(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:

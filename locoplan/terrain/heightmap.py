@@ -9,11 +9,15 @@ map are clamped to the nearest border point (the ground continues flat beyond th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from locoplan.errors import TerrainError
+
+if TYPE_CHECKING:
+    from locoplan.terrain.primitives import Block
 
 FloatArray = NDArray[np.float64]
 
@@ -55,6 +59,9 @@ class HeightMap:
         hole_below: [m] ground below this height is a gap floor (a foot touching it ends the
             trial as ``stepped_in_gap``); ``None`` when the terrain has no holes.
         name: a label for logs and pictures.
+        blocks: the exact ground as solid boxes (terrain/primitives.py), whose tops the grid
+            samples; None (every image map, the ramp, any derived map): the grid is the ground.
+            The simulator may collide with them instead of the grid (``sim.terrain_geoms``).
     """
 
     z: FloatArray
@@ -64,6 +71,7 @@ class HeightMap:
     goal_x: float = 0.0
     hole_below: float | None = None
     name: str = "heightmap"
+    blocks: tuple[Block, ...] | None = None
 
     def __post_init__(self) -> None:
         z = np.array(self.z, dtype=np.float64, copy=True)
@@ -83,6 +91,8 @@ class HeightMap:
         object.__setattr__(self, "goal_x", float(self.goal_x))
         if self.hole_below is not None:
             object.__setattr__(self, "hole_below", float(self.hole_below))
+        if self.blocks is not None:
+            object.__setattr__(self, "blocks", tuple(self.blocks))
 
     # ----------------------------------------------------------------------------- geometry
     @property

@@ -33,6 +33,7 @@ from locoplan.errors import TerrainError
 from locoplan.terrain import validate as v
 from locoplan.terrain.generators import MARGIN, common, get, grid
 from locoplan.terrain.heightmap import HeightMap
+from locoplan.terrain.primitives import rect
 from locoplan.terrain.stones import _box
 
 X_OFFSET = 0.12
@@ -98,21 +99,22 @@ def paper_stones(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
     xs, ys = grid(c["start"][0] - MARGIN, max(goal, far) + MARGIN, -half_w, half_w,
                   c["resolution"])
     z = np.full((ys.size, xs.size), floor)
+    blocks = [rect(xs[0], xs[-1], ys[0], ys[-1], floor)]
     pl, pw = PLATFORM_SIZE
     sx, sy, syaw, stop = START_PLATFORM
-    _box(z, xs, ys, sx + X_OFFSET, sy, pl, pw, round(stop + Z_SHIFT, 9), yaw=syaw)
+    blocks.append(_box(z, xs, ys, sx + X_OFFSET, sy, pl, pw, round(stop + Z_SHIFT, 9), yaw=syaw))
     ex, ey, eyaw, etop = END_PLATFORM
     etop = round(etop + Z_SHIFT, 9)
-    _box(z, xs, ys, ex + X_OFFSET, ey, pl, pw, etop, yaw=eyaw)
+    blocks.append(_box(z, xs, ys, ex + X_OFFSET, ey, pl, pw, etop, yaw=eyaw))
     if ext > 0:  # the extension: as wide in y (1.2 m), from the far edge on along +x
-        _box(z, xs, ys, far - ext / 2, ey, ext, pl, etop)
+        blocks.append(_box(z, xs, ys, far - ext / 2, ey, ext, pl, etop))
 
     jitter = np.zeros((len(STONES), 3))  # (dx, dy, dyaw) per stone
     if pos_j > 0 or yaw_j > 0:
         draw = np.random.default_rng(seed) if seed is not None else rng
         jitter = draw.uniform(-1.0, 1.0, size=jitter.shape) * [pos_j, pos_j, yaw_j]
     for (x, y, yaw), (dx, dy, dyaw) in zip(STONES, jitter, strict=True):
-        _box(z, xs, ys, x + X_OFFSET + dx, y + dy, STONE_SIZE, STONE_SIZE, stone_top,
-             yaw=yaw + dyaw)
+        blocks.append(_box(z, xs, ys, x + X_OFFSET + dx, y + dy, STONE_SIZE, STONE_SIZE,
+                           stone_top, yaw=yaw + dyaw))
     return HeightMap(z=z, resolution=c["resolution"], origin=(xs[0], ys[0]), start=c["start"],
-                     goal_x=goal, hole_below=hole, name="paper_stones")
+                     goal_x=goal, hole_below=hole, name="paper_stones", blocks=tuple(blocks))

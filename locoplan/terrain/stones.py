@@ -19,12 +19,13 @@ from locoplan.errors import TerrainError
 from locoplan.terrain import validate as v
 from locoplan.terrain.generators import MARGIN, common, get, grid
 from locoplan.terrain.heightmap import HeightMap
+from locoplan.terrain.primitives import Block, rect
 
 
 def _box(z: np.ndarray, xs: np.ndarray, ys: np.ndarray, cx: float, cy: float, lx: float,
-         ly: float, top: float, yaw: float = 0.0) -> None:
+         ly: float, top: float, yaw: float = 0.0) -> Block:
     """Raise ``z`` in place to ``top`` [m] inside a box of ``lx`` x ``ly`` [m] centred at
-    (cx, cy) [m] and turned by ``yaw`` [rad]."""
+    (cx, cy) [m] and turned by ``yaw`` [rad]; return that box as a Block."""
     r = 0.5 * np.hypot(lx, ly)
     ix = slice(np.searchsorted(xs, cx - r), np.searchsorted(xs, cx + r, side="right"))
     iy = slice(np.searchsorted(ys, cy - r), np.searchsorted(ys, cy + r, side="right"))
@@ -35,6 +36,8 @@ def _box(z: np.ndarray, xs: np.ndarray, ys: np.ndarray, cx: float, cy: float, lx
     inside = (np.abs(u) <= lx / 2 + 1e-9) & (np.abs(w) <= ly / 2 + 1e-9)
     sub = z[iy, ix]
     sub[inside] = np.maximum(sub[inside], top)
+    return Block(x=float(cx), y=float(cy), length=float(lx), width=float(ly), yaw=float(yaw),
+                 top=float(top))
 
 
 def stepping_stones(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
@@ -74,8 +77,9 @@ def stepping_stones(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightM
     half_w = max(c["width"] / 2, pw / 2, abs(lane_y) + size)
     xs, ys = grid(sx - MARGIN, max(goal, end_x0 + pl) + MARGIN, -half_w, half_w, c["resolution"])
     z = np.zeros((ys.size, xs.size))
-    _box(z, xs, ys, 0.0, 0.0, pl, pw, top)
-    _box(z, xs, ys, end_x0 + pl / 2, 0.0, pl, pw, top)
+    blocks = [rect(xs[0], xs[-1], ys[0], ys[-1], 0.0),  # the pit floor
+              _box(z, xs, ys, 0.0, 0.0, pl, pw, top),
+              _box(z, xs, ys, end_x0 + pl / 2, 0.0, pl, pw, top)]
 
     draw = np.random.default_rng(seed) if seed is not None else rng
     jitter = draw.uniform(-1.0, 1.0, size=(2, n, 4))  # lane, stone, (dx, dy, yaw, dz)
@@ -84,7 +88,7 @@ def stepping_stones(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightM
         for k in range(n):
             dx, dy, dyaw, dz = jitter[lane, k]
             cx = field_x0 + spacing + size / 2 + k * (size + spacing) + pos_j * dx
-            _box(z, xs, ys, cx, y_lane + pos_j * dy, size, size, top - drop + h_j * dz,
-                 yaw=yaw_j * dyaw)
+            blocks.append(_box(z, xs, ys, cx, y_lane + pos_j * dy, size, size,
+                               top - drop + h_j * dz, yaw=yaw_j * dyaw))
     return HeightMap(z=z, resolution=c["resolution"], origin=(xs[0], ys[0]), start=c["start"],
-                     goal_x=goal, hole_below=hole, name="stepping_stones")
+                     goal_x=goal, hole_below=hole, name="stepping_stones", blocks=tuple(blocks))
