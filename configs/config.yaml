@@ -22,6 +22,11 @@ sim:
   friction: 0.7         # the terrain's mu: sliding friction of every contact with the ground
                         #   (paper/T-RO: 0.7); the controller's cones use it unless
                         #   controller.friction is set
+  terrain_geoms: false  # collide with the terrain's exact blocks (box geoms: vertical edges)
+                        #   instead of the hfield, where the generator gives blocks (flat, gap,
+                        #   stairs, pallet, stepping_stones, paper_stones; not ramp, image);
+                        #   the planner's map is the grid either way. false: the committed
+                        #   results were run on the hfield (our choice for now)
 
 # What counts as a success (paper.md section 8: crossing "without stepping into a gap and
 # without hitting torque or kinematic limits"). A limit exceeded beyond its tolerance ends the

@@ -52,6 +52,8 @@ def _gains(cfg: Any, key: str, n: int | None) -> None:
 
 def check_run_config(cfg: Any) -> None:
     """Raise a ConfigError for a sim.* or controller.* value no trial can run with."""
+    from omegaconf import OmegaConf
+
     dt = _positive(cfg, "sim.dt", " [s]")
     max_time = _positive(cfg, "sim.max_time", " [s]")
     settle = _non_negative(cfg, "sim.settle_time", " [s]")
@@ -62,6 +64,9 @@ def check_run_config(cfg: Any) -> None:
         _non_negative(cfg, key)
     _positive(cfg, "sim.fall_angle", " [rad]")
     _positive(cfg, "sim.friction")
+    geoms = OmegaConf.select(cfg, "sim.terrain_geoms", default=False)  # absent: older configs
+    if not isinstance(geoms, bool):
+        raise ConfigError(f"sim.terrain_geoms {geoms!r}", "expected true or false")
     if cfg.controller.friction is not None:
         _positive(cfg, "controller.friction")
     rate = _positive(cfg, "controller.rate", " [Hz]")

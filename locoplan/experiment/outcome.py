@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from locoplan.experiment.status import TRIAL_REASONS, Reason
+from locoplan.terrain.scene import terrain_geoms
 
 REASONS = TRIAL_REASONS
 JOINTS = ("haa", "hfe", "kfe")
@@ -61,7 +62,7 @@ class OutcomeMonitor:
         self.fall_height = float(sim_cfg.fall_height)
         self.fall_angle = float(sim_cfg.fall_angle)
         self.max_time = float(sim_cfg.max_time)
-        self.terrain = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "terrain")
+        self.terrain = terrain_geoms(m)  # the hfield, or the blocks (sim.terrain_geoms)
         # Geom ids of the scene (the terrain shifts the robot's): look the feet up by name.
         self.feet = {
             mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, robot.leg_index[leg].foot): leg
@@ -194,7 +195,7 @@ class OutcomeMonitor:
         c = d.contact
         for i in range(d.ncon):
             g1, g2 = int(c.geom1[i]), int(c.geom2[i])
-            other = g2 if g1 == self.terrain else g1 if g2 == self.terrain else -1
+            other = g2 if g1 in self.terrain else g1 if g2 in self.terrain else -1
             if other < 0:
                 continue
             leg = self.shanks.get(other, self.thighs.get(other))
@@ -238,7 +239,7 @@ class OutcomeMonitor:
             self.detail = f"roll {roll:.2f} rad, pitch {pitch:.2f} rad at x={base[0]:.2f} m"
             return Reason.FELL
         if body_hit is not None:
-            g = int(c.geom1[body_hit]) if int(c.geom2[body_hit]) == self.terrain \
+            g = int(c.geom1[body_hit]) if int(c.geom2[body_hit]) in self.terrain \
                 else int(c.geom2[body_hit])
             name = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, g)
             self.detail = f"{name} touched the ground at x={c.pos[body_hit][0]:.2f} m"
@@ -249,7 +250,7 @@ class OutcomeMonitor:
                            f"{self._shank_ticks[leg] * self.dt:.2f} s at t={d.time:.2f} s")
             return Reason.FELL
         if gap_hit is not None:
-            g = int(c.geom1[gap_hit]) if int(c.geom2[gap_hit]) == self.terrain \
+            g = int(c.geom1[gap_hit]) if int(c.geom2[gap_hit]) in self.terrain \
                 else int(c.geom2[gap_hit])
             x, y, z = c.pos[gap_hit]
             self.detail = f"{self.feet[g]} foot in a gap at ({x:.2f}, {y:.2f}, {z:.2f}) m"
@@ -280,8 +281,8 @@ class OutcomeMonitor:
         c = d.contact
         for i in range(d.ncon):
             g1, g2 = int(c.geom1[i]), int(c.geom2[i])
-            if g1 == self.terrain and g2 in self.feet:
+            if g1 in self.terrain and g2 in self.feet:
                 out[self.feet[g2]] = True
-            elif g2 == self.terrain and g1 in self.feet:
+            elif g2 in self.terrain and g1 in self.feet:
                 out[self.feet[g1]] = True
         return out

@@ -46,13 +46,14 @@ MAXVAL = float(mujoco.mjMAXVAL)
 """mj_checkPos and mj_checkVel reset a state with a value beyond it (or NaN)."""
 
 
-def build_model(robot, heightmap, dt: float,
-                friction: float = DEFAULT_FRICTION) -> mujoco.MjModel:
-    """Compile the robot's MJCF with the heightmap as an hfield, at time step dt [s]; every
-    contact with the terrain has sliding friction ``friction`` (sim.friction)."""
+def build_model(robot, heightmap, dt: float, friction: float = DEFAULT_FRICTION,
+                terrain_geoms: bool = False) -> mujoco.MjModel:
+    """Compile the robot's MJCF with the heightmap as an hfield (or, ``terrain_geoms`` and the
+    map has blocks, as box geoms: sim.terrain_geoms), at time step dt [s]; every contact with
+    the terrain has sliding friction ``friction`` (sim.friction)."""
     spec = mujoco.MjSpec.from_file(str(robot.xml_path))
     spec.option.timestep = dt
-    add_terrain(spec, heightmap, friction=friction)
+    add_terrain(spec, heightmap, friction=friction, geoms=terrain_geoms)
     return spec.compile()
 
 
@@ -66,7 +67,9 @@ class Simulation:
         self.robot = robot
         self.hm = heightmap
         mu = float(sim_cfg.friction if friction is None else friction)
-        self.m = build_model(robot, heightmap, float(sim_cfg.dt), mu)
+        # sim.terrain_geoms: absent from configs written before it (those ran on the hfield)
+        self.m = build_model(robot, heightmap, float(sim_cfg.dt), mu,
+                             bool(sim_cfg.get("terrain_geoms", False)))
         self.d = mujoco.MjData(self.m)
         self._warn = np.zeros(len(WATCHED), dtype=int)
         # the state (qpos, qvel bytes) whose position and velocity stages d holds, or None

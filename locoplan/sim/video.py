@@ -234,7 +234,8 @@ def write_trial_video(
     OmegaConf.set_readonly(cfg, True)
     OmegaConf.set_struct(cfg, True)
     sc = Scenario(cfg)
-    model = build_model(sc.robot, sc.heightmap, float(cfg.sim.dt))
+    model = build_model(sc.robot, sc.heightmap, float(cfg.sim.dt),
+                        terrain_geoms=bool(cfg.sim.get("terrain_geoms", False)))
     with np.load(traj_path) as z:
         traj = {k: z[k] for k in z.files}
     if len(traj.get("time", ())) == 0:
