@@ -133,3 +133,29 @@ def test_a_non_bool_terrain_geoms_is_named():
     cfg = with_values(compose_config(["terrain=flat"]), **{"sim.terrain_geoms": "yes"})
     with pytest.raises(ConfigError, match=r"sim\.terrain_geoms 'yes': expected true or false"):
         check_run_config(cfg)
+
+
+def test_the_outcome_monitor_sees_feet_and_a_gap_floor_on_the_blocks():
+    """Standing on paper_stones' start platform (the box terrain_1; the geom named terrain is
+    the floor) all four feet touch the terrain; put down on the floor, it stepped in a gap."""
+    from locoplan.experiment.outcome import OutcomeMonitor
+    from locoplan.experiment.trial import Scenario
+    from locoplan.sim.mujoco_sim import Simulation
+
+    cfg = with_values(compose_config(["terrain=paper_stones", "planner=nominal",
+                                      "terrain.width=4.0"]), **{"sim.terrain_geoms": True})
+    sc = Scenario(cfg)
+    sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(0))
+    assert sim.m.nhfield == 0
+    sim.reset(np.random.default_rng(0), 0.0, 0.0)
+    mon = OutcomeMonitor(sim.m, sc.robot, sc.heightmap, cfg.sim, cfg.scoring, control_dt=0.004)
+    sim.step(np.zeros(sim.m.nu), 20)
+    assert all(mon.foot_contacts(sim.d).values())
+    assert mon.check(sim.d, com_x=0.12) is None
+    # the same robot 1 m to the side, over the floor at -0.24 (the platform is 0.8 m wide, the
+    # map 4 m)
+    sim.d.qpos[1] += 1.0
+    sim.d.qpos[2] -= 0.24
+    sim.step(np.zeros(sim.m.nu), 20)
+    assert all(mon.foot_contacts(sim.d).values())
+    assert mon.check(sim.d, com_x=0.12) == "stepped_in_gap"

@@ -2,7 +2,8 @@
 
 Vocabulary: a :class:`HeightMap` is the ground (heights [m] on a grid); a :class:`CostMap` is what
 the planner sees of it (0 safest, 1 worst); :func:`add_terrain` puts the same ground into a
-MuJoCo scene. :func:`build_heightmap` turns the ``terrain:`` config block into a HeightMap.
+MuJoCo scene (the grid as an hfield, or the generator's exact blocks as boxes).
+:func:`build_heightmap` turns the ``terrain:`` config block into a HeightMap.
 """
 
 from locoplan.terrain.build import GENERATORS, build_heightmap
