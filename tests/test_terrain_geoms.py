@@ -17,7 +17,9 @@ from locoplan.terrain.scene import terrain_geoms
 WITH_BLOCKS = [("flat", {}), ("gap", {}), ("gap", {"far_side": 0.06, "gap_x": 0.83}),
                ("stairs", {}), ("stairs", {"direction": "down"}),
                ("stairs", {"direction": "up_down"}), ("pallet", {}), ("stepping_stones", {}),
-               ("paper_stones", {}), ("paper_stones", {"pos_jitter": 0.02, "yaw_jitter": 0.3})]
+               ("paper_stones", {}), ("paper_stones", {"pos_jitter": 0.02, "yaw_jitter": 0.3}),
+               ("step", {}), ("step", {"direction": "down"}), ("hurdle", {}),
+               ("gap", {"gap_width": 0.4})]
 
 
 def built(name, **over):
