@@ -22,11 +22,13 @@ sim:
   friction: 0.7         # the terrain's mu: sliding friction of every contact with the ground
                         #   (paper/T-RO: 0.7); the controller's cones use it unless
                         #   controller.friction is set
-  terrain_geoms: false  # collide with the terrain's exact blocks (box geoms: vertical edges)
+  terrain_geoms: true   # collide with the terrain's exact blocks (box geoms: vertical edges)
                         #   instead of the hfield, where the generator gives blocks (flat, gap,
-                        #   stairs, pallet, stepping_stones, paper_stones; not ramp, image);
-                        #   the planner's map is the grid either way. false: the committed
-                        #   results were run on the hfield (our choice for now)
+                        #   stairs, pallet, stepping_stones, paper_stones, step, hurdle; not
+                        #   ramp, image); the planner's map is the grid either way. false: the
+                        #   hfield of the grid's nodes (a vertical edge is a one-cell slope; our
+                        #   choice: the paper's stones and pallets are solids; the results before
+                        #   session 8 ran on the hfield)
 
 # What counts as a success (paper.md section 8: crossing "without stepping into a gap and
 # without hitting torque or kinematic limits"). A limit exceeded beyond its tolerance ends the

@@ -117,8 +117,9 @@ def test_with_the_key_false_the_scene_is_one_hfield_geom(name):
     from locoplan.robot.model import load_robot
     from locoplan.sim.mujoco_sim import build_model
 
-    cfg = compose_config([f"terrain={name}"])
-    assert cfg.sim.terrain_geoms is False  # the default
+    cfg = compose_config([f"terrain={name}", "sim.terrain_geoms=false"])
+    assert cfg.sim.terrain_geoms is False
+    assert compose_config([f"terrain={name}"]).sim.terrain_geoms is True  # the default
     hm = built(name)
     robot = load_robot(cfg.robot)
     m = build_model(robot, hm, 0.001)
