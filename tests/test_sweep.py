@@ -168,3 +168,28 @@ def test_progress_counts_resumed_trials_successes_and_failures():
     last = buf.getvalue().strip().splitlines()[-1]
     assert "10/10 trials" in last and "success 6/10" in last  # 1 resumed + 2 + 3
     assert "2 resumed" in last and "1 error/crashed/timeout" in last
+
+
+def test_the_checks_count_is_erased_on_a_terminal_and_silent_for_a_small_grid():
+    import io
+
+    from locoplan.experiment.progress import MIN_CHECK_POINTS, CheckProgress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    buf = Tty()
+    bar = CheckProgress(total=12, stream=buf)
+    for _ in range(12):
+        bar.update()
+    bar.close()
+    text = buf.getvalue()
+    assert text.count("\r") == 13 and "12/12 points" in text
+    assert text.endswith("\r\x1b[K")  # what follows (an error, the trials' bar) stands alone
+    small = io.StringIO()
+    bar = CheckProgress(total=MIN_CHECK_POINTS - 1, stream=small)
+    for _ in range(MIN_CHECK_POINTS - 1):
+        bar.update()
+    bar.close()
+    assert small.getvalue() == ""

@@ -124,3 +124,32 @@ def test_an_unquoted_non_ascii_path_says_to_quote_it_and_quoted_it_sweeps(cli, t
     assert r.exit_code == 0, r.output
     paths = {json.loads(p.read_text())["terrain_path"] for p in out.glob("*/trial.json")}
     assert paths == {str(a), str(b)}
+
+
+def test_a_large_grid_counts_its_checks_and_a_bad_last_point_is_still_the_last_line(cli,
+                                                                                     tmp_path):
+    """Issue 11: a 1000-point grid validated silently for minutes. The checks before any trial
+    runs print their count (a line a tenth off a terminal); an error ends the output alone."""
+    out = tmp_path / "x"
+    widths = [f"0.{i:02d}" for i in range(10, 19)] + ["-0.2"]  # the 10th point is bad
+    r = cli("sweep", "terrain=gap", f"terrain.gap_width={','.join(widths)}", "--seeds", "2",
+            "--name", "x", "--out", out)
+    assert r.exit_code == 2, r.output
+    lines = r.stderr.strip().splitlines()
+    assert lines[:-1] == [f"checking the grid before any trial runs: {i}/10 points x 2 seeds"
+                          for i in range(1, 10)]
+    assert lines[-1].startswith("error: terrain.gap_width: expected a positive number")
+    assert not out.exists()
+
+
+def test_a_large_grid_checked_then_run(cli, tmp_path, monkeypatch):
+    root = st.make_config_tree(tmp_path / "configs")
+    monkeypatch.setattr("locoplan.config.config_dirs", lambda: [root])
+    widths = ",".join(f"0.{i}" for i in range(10))
+    r = cli("sweep", f"terrain.width={widths}", "--name", "x", "--out", tmp_path / "x",
+            "--trial-fn", st.fn("fake"))
+    assert r.exit_code == 0, r.output
+    lines = r.stderr.splitlines()
+    checked = lines.index("checking the grid before any trial runs: 10/10 points")
+    assert checked < next(i for i, ln in enumerate(lines) if "trials |" in ln)
+    assert len(list((tmp_path / "x").glob("*/trial.json"))) == 10

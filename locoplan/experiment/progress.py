@@ -96,3 +96,63 @@ class Progress:
         if self.tty:
             self.stream.write("\n")
             self.stream.flush()
+
+
+MIN_CHECK_POINTS = 10
+"""A grid of fewer points is checked without a progress line (it takes about a second); my
+choice, not the paper's."""
+
+
+@dataclass
+class CheckProgress:
+    """Progress of a sweep's checks before any trial runs (composing and validating every grid
+    point: about 0.1 s a point and seed, minutes for a large grid, issue 11). On a terminal the
+    line is redrawn in place and erased at the end, so that what follows (an error, the trials'
+    bar) stands alone; otherwise a line is printed at each tenth of the points. Grids of fewer
+    than :data:`MIN_CHECK_POINTS` points print nothing."""
+
+    total: int
+    seeds: int = 1
+    stream: TextIO | None = None
+    done: int = 0
+    _printed_tenths: int = 0
+
+    def __post_init__(self) -> None:
+        if self.stream is None:
+            self.stream = sys.stderr
+
+    @property
+    def shown(self) -> bool:
+        return self.total >= MIN_CHECK_POINTS
+
+    @property
+    def tty(self) -> bool:
+        return bool(getattr(self.stream, "isatty", lambda: False)())
+
+    def line(self) -> str:
+        seeds = f" x {self.seeds} seeds" if self.seeds > 1 else ""
+        return (f"checking the grid before any trial runs: {self.done}/{self.total} points"
+                f"{seeds}")
+
+    def update(self) -> None:
+        """Count one checked grid point and redraw."""
+        self.done += 1
+        if not self.shown:
+            return
+        assert self.stream is not None
+        if self.tty:
+            self.stream.write("\r" + self.line() + "\x1b[K")
+            self.stream.flush()
+            return
+        tenths = 10 * self.done // self.total
+        if tenths > self._printed_tenths:
+            self._printed_tenths = tenths
+            self.stream.write(self.line() + "\n")
+            self.stream.flush()
+
+    def close(self) -> None:
+        """Erase the terminal's line (the count is of no use once the checks are over)."""
+        assert self.stream is not None
+        if self.shown and self.tty and self.done:
+            self.stream.write("\r\x1b[K")
+            self.stream.flush()

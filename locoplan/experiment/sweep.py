@@ -37,7 +37,7 @@ from locoplan.experiment.executors import (
     start_fork_server,
 )
 from locoplan.experiment.grid import Grid, GridPoint, expand_grid, seed_override
-from locoplan.experiment.progress import Progress
+from locoplan.experiment.progress import CheckProgress, Progress
 from locoplan.experiment.status import Status
 from locoplan.experiment.store import SweepError
 from locoplan.outdir import check_out_dir
@@ -120,36 +120,44 @@ def _at_point(exc: LocoplanError, grid: Grid, point: GridPoint) -> LocoplanError
 
 def plan_trials(grid: Grid, seeds: int,
                 compose: Callable[[list[str]], DictConfig] | None = None,
-                validate: Callable[..., Any] | None = None) -> list[PlannedTrial]:
+                validate: Callable[..., Any] | None = None,
+                progress: TextIO | None = None) -> list[PlannedTrial]:
     """Compose every trial's config, seed-major: all points with seed 0, then all with seed 1,
     ... so that early results cover the grid. ``validate`` (the trial function's checks) runs
     on every point's seed-0 config; one that takes ``parts`` is given one dict for all points,
     to build what points share (a terrain, a robot) once. The first bad point raises a
     LocoplanError that names it. ``compose`` defaults to :func:`compose_config` with one
     :class:`ComposeCache` for the grid (one Hydra composition per distinct set of group
-    overrides: points that differ in values only cost none)."""
+    overrides: points that differ in values only cost none). ``progress``: where the count of
+    points checked goes (:class:`CheckProgress`; default stderr, nothing for a small grid)."""
     if compose is None:
         compose = functools.partial(compose_config, cache=ComposeCache())
     if validate is not None and "parts" in inspect.signature(validate).parameters:
         validate = functools.partial(validate, parts={})
-    per_point = []
-    for p in grid.points:
-        try:
-            cfgs = _seed_configs(p.overrides, seeds, compose)
-            if validate is not None:
-                validate(cfgs[0])
-        except LocoplanError as exc:
-            raise _at_point(exc, grid, p) from None
-        per_point.append(cfgs)
+    bar = CheckProgress(total=len(grid.points), seeds=seeds, stream=progress)
+    digests: dict[str, str] = {}  # each terrain file is read once
+    # per point, per seed: (hash, resolved YAML, planner name)
+    per_point: list[list[tuple[str, str, str | None]]] = []
+    try:
+        for p in grid.points:
+            try:
+                cfgs = _seed_configs(p.overrides, seeds, compose)
+                if validate is not None:
+                    validate(cfgs[0])
+            except LocoplanError as exc:
+                raise _at_point(exc, grid, p) from None
+            per_point.append([(store.config_hash(cfg, s, digests), to_yaml(cfg),
+                               OmegaConf.select(cfg, "planner.name", default=None))
+                              for s, cfg in enumerate(cfgs)])
+            bar.update()
+    finally:
+        bar.close()
     out: list[PlannedTrial] = []
     seen: dict[str, dict[str, Any]] = {}
-    digests: dict[str, str] = {}  # each terrain file is read once
     for s in range(seeds):
-        for point, cfgs in zip(grid.points, per_point, strict=True):
-            cfg = cfgs[s]
+        for point, trials in zip(grid.points, per_point, strict=True):
+            h, config_yaml, planner = trials[s]
             values = {**point.as_dict(), "seed": s}
-            h = store.config_hash(cfg, s, digests)
-            planner = OmegaConf.select(cfg, "planner.name", default=None)
             if planner is None and "planner" in values:
                 planner = str(values["planner"])
             if h in seen:
@@ -157,7 +165,7 @@ def plan_trials(grid: Grid, seeds: int,
                                  "(a value given twice?)")
             seen[h] = values
             out.append(PlannedTrial(h, f"{store.trial_tag(point.as_dict(), s)}-{h}",
-                                    to_yaml(cfg), values, planner))
+                                    config_yaml, values, planner))
     return out
 
 
@@ -238,7 +246,7 @@ def run_sweep(
     base_cfg = compose_config([*grid.base_overrides, seed_override(0)],
                               terrain_file="terrain.path" not in grid.swept_keys, cache=cache)
     planned = plan_trials(grid, seeds, functools.partial(compose_config, cache=cache),
-                          validate=getattr(fn, "validate", None))
+                          validate=getattr(fn, "validate", None), progress=progress)
     out = Path(out_dir) if out_dir is not None else Path("results") / "sweeps" / name
     check_out_dir(out, f"--out '{out}'" if out_dir is not None else f"sweep folder '{out}'")
     existing = store.index_trials(out)
