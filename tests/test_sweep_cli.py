@@ -33,11 +33,30 @@ def test_bad_override_prints_one_line_and_exits_2_writing_nothing(configs, cli, 
 @pytest.mark.parametrize("args", [["--seeds", "0"], ["--jobs", "0"], ["--retry-failed"],
                                   ["--backend", "ray", "--trial-fn", "nomodule:fn"],
                                   ["--address", "auto"], ["--preset", "nosuch"],
-                                  ["--timeout", "-5"], ["--timeout", "nan"]])
+                                  ["--timeout", "-5"], ["--timeout", "nan"],
+                                  ["--timeout", "2147484"]])
 def test_bad_options_exit_2(configs, cli, tmp_path, args):
     r = cli("sweep", "--name", "x", "--out", tmp_path / "x", *args)
     assert r.exit_code == 2 and r.stderr.startswith("error: ")
     assert not (tmp_path / "x").exists()
+
+
+def test_timeout_inf_is_no_limit_like_0(configs, cli, tmp_path):
+    """Issue 11: --timeout inf (and any wait longer than poll's 2**31 - 1 ms) was a traceback."""
+    import yaml
+
+    for value in ("inf", "0"):
+        out = tmp_path / f"t{value}"
+        r = cli("sweep", "--name", "t", "--out", out, "--timeout", value,
+                "--trial-fn", st.fn("fake"))
+        assert r.exit_code == 0, r.output
+        assert yaml.safe_load((out / "sweep.yaml").read_text())["timeout_s"] is None
+        assert len(list(out.glob("*/trial.json"))) == 1
+    r = cli("sweep", "--name", "t", "--out", tmp_path / "big", "--timeout", "1e12")
+    assert r.stderr.strip().splitlines() == [
+        "error: --timeout 1e+12: expected a positive number of seconds, at most 2147483 (24 "
+        "days, the longest wait a worker's join can make; on the command line 0 or inf: no "
+        "limit)"]
 
 
 def test_sweep_with_failed_trials_exits_1_and_lists_them(configs, cli, tmp_path):
@@ -124,3 +143,12 @@ def test_a_sweep_yaml_that_is_not_yaml_is_one_line(configs, cli, tmp_path):
     assert r.exit_code == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "sweep.yaml" in lines[0] and "it is not YAML" in lines[0]
+
+
+def test_the_longest_timeout_a_worker_can_wait(configs, tmp_path):
+    """MAX_TIMEOUT_S is the longest join a worker takes: a trial runs under it."""
+    from locoplan.experiment.sweep import MAX_TIMEOUT_S, run_sweep
+
+    s = run_sweep([], "t", 1, out_dir=tmp_path / "t", timeout_s=float(MAX_TIMEOUT_S),
+                  trial_fn=st.fn("fake"))
+    assert s.ran == 1 and not s.failures

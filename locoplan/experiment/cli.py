@@ -8,6 +8,7 @@ crashed or timeout exits 1 after listing them.
 
 from __future__ import annotations
 
+import math
 import re
 from enum import Enum
 from pathlib import Path
@@ -88,7 +89,8 @@ def sweep(
         "--retry-failed", help="With --resume, also rerun trials recorded as error, crashed "
                                "or timeout")] = False,
     timeout: Annotated[float, typer.Option(
-        help="Wall-clock limit of one trial attempt, in seconds; 0 for none")] = DEFAULT_TIMEOUT_S,
+        help="Wall-clock limit of one trial attempt, in seconds; 0 or inf for none")
+    ] = DEFAULT_TIMEOUT_S,
     retries: Annotated[int, typer.Option(
         help="Rerun a trial that raised or crashed up to R more times")] = 0,
     out: Annotated[Path | None, typer.Option(
@@ -127,8 +129,8 @@ def sweep(
         summary = run_sweep(
             ovs, name, seeds if seeds is not None else 1, out_dir=out, jobs=jobs,
             backend=backend.value, address=address, resume=resume, retry_failed=retry_failed,
-            timeout_s=None if timeout == 0 else timeout, retries=retries, trial_fn=trial_fn,
-            keep=keep.value,
+            timeout_s=None if timeout in (0, math.inf) else timeout, retries=retries,
+            trial_fn=trial_fn, keep=keep.value,
         )
     except LocoplanError as exc:
         raise _fail(exc) from None

@@ -44,6 +44,9 @@ from locoplan.outdir import check_out_dir
 
 BACKENDS = ("local", "ray")
 DEFAULT_TIMEOUT_S = 900.0
+MAX_TIMEOUT_S = 2_147_483
+"""The longest --timeout [s]: poll(2), on which a worker's join waits, takes at most 2**31 - 1
+milliseconds (a longer one raised OverflowError in the sweep)."""
 NAME_PATTERN = r"[A-Za-z0-9_.][A-Za-z0-9_.-]*"
 """A sweep name: letters, digits, '_', '-', '.' (not starting with '-')."""
 
@@ -183,9 +186,11 @@ def _check_options(name: str, seeds: int, jobs: int | None, backend: str, addres
         check_ray()
     if address and backend != "ray":
         raise SweepError(f"--address {address}", "joining a cluster needs --backend ray")
-    if timeout_s is not None and not timeout_s > 0:  # nan too
-        raise SweepError(f"--timeout {timeout_s:g}", "expected a positive number of seconds "
-                         "(on the command line 0: no limit)")
+    # nan and inf too; a longer wait than a worker's join can make was a traceback
+    if timeout_s is not None and not 0 < timeout_s <= MAX_TIMEOUT_S:
+        raise SweepError(f"--timeout {timeout_s:g}", "expected a positive number of seconds, at "
+                         f"most {MAX_TIMEOUT_S} (24 days, the longest wait a worker's join can "
+                         "make; on the command line 0 or inf: no limit)")
     if retries < 0:
         raise SweepError(f"--retries {retries}", "expected 0 or more")
     if keep not in KEEP:
