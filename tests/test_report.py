@@ -155,3 +155,19 @@ def test_a_damaged_trial_json_is_named_not_silently_dropped(tmp_path, capsys):
     assert "unreadable or not a JSON object" in err[0]
     assert "not a trial record" in err[1]
     assert f"- trials: {len(HAND) - 2} " in md and "2 damaged trial.json not counted" in md
+
+
+@pytest.mark.parametrize("point", ["x", [1, 2]])
+def test_a_trial_json_whose_point_is_not_a_mapping_is_damaged_too(tmp_path, capsys, point):
+    """Issue 11's {} again, one field down: a hand-edited point was a traceback (ValueError,
+    TypeError) in the report."""
+    import json
+
+    sweep = _sweep(tmp_path / "s", HAND)
+    path = sweep / f"t-{HAND[0]['trial_id']}" / "trial.json"
+    path.write_text(json.dumps({**HAND[0], "point": point}))
+    md = write_report(sweep, tmp_path / "r").read_text()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"warning: {path}: not a trial record (its point is a "
+                   f"{type(point).__name__}, not a mapping); not counted"]
+    assert f"- trials: {len(HAND) - 1} " in md and "1 damaged trial.json not counted" in md

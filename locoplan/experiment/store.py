@@ -177,18 +177,31 @@ def load_records(sweep_dir: Path, damaged: list[tuple[Path, str]] | None = None
     newest: dict[str, tuple[float, dict[str, Any]]] = {}
     for tid, p in sorted(index_trials(sweep_dir).items()):
         rec = read_record(p)
-        if rec is None or "success" not in rec or "reason" not in rec:
+        why = record_fault(rec)
+        if why:
             if damaged is not None and (p / TRIAL_JSON).exists():
-                why = ("not a trial record (no success and reason)" if rec is not None
-                       else "unreadable or not a JSON object")
                 damaged.append((p / TRIAL_JSON, why))
             continue
+        assert rec is not None  # record_fault says so
         point = rec.get("point")
         key = json.dumps(point, sort_keys=True, default=str) if point else f"id:{tid}"
         mtime = (p / TRIAL_JSON).stat().st_mtime
         if key not in newest or mtime >= newest[key][0]:
             newest[key] = (mtime, rec)
     return sorted((r for _, r in newest.values()), key=lambda r: str(r.get("trial_id", "")))
+
+
+def record_fault(rec: Any) -> str:
+    """Why ``rec`` (a parsed trial.json, or None) is not a trial record; "" when it is one.
+    A record's ``point`` is the mapping of its swept values (a list or a string there, as a
+    hand edit leaves, was a traceback in the report and the resume)."""
+    if rec is None:
+        return "unreadable or not a JSON object"
+    if "success" not in rec or "reason" not in rec:
+        return "not a trial record (no success and reason)"
+    if rec.get("point") is not None and not isinstance(rec["point"], Mapping):
+        return f"not a trial record (its point is a {type(rec['point']).__name__}, not a mapping)"
+    return ""
 
 
 def table_rows(records: Iterable[Mapping[str, Any]],
