@@ -152,3 +152,26 @@ def test_the_longest_timeout_a_worker_can_wait(configs, tmp_path):
     s = run_sweep([], "t", 1, out_dir=tmp_path / "t", timeout_s=float(MAX_TIMEOUT_S),
                   trial_fn=st.fn("fake"))
     assert s.ran == 1 and not s.failures
+
+
+@pytest.mark.parametrize("text, fault", [
+    ("grid: 5\n", "'grid' is an integer, not a mapping"),
+    ("grid:\n  swept: [1, 2]\n", "'grid.swept' is a list, not a mapping"),
+    ("seeds: x\n", "'seeds' is a string, not an integer"),
+    ("- a list\n", "a mapping, but it is a list"),
+])
+def test_a_sweep_yaml_of_the_wrong_shape_is_one_line(configs, cli, tmp_path, text, fault):
+    """Valid YAML that is not what a sweep writes (a hand edit) was a traceback in report
+    (AttributeError, ValueError) and in a resumed sweep."""
+    out = tmp_path / "s"
+    r = cli("sweep", "--name", "s", "--out", out, "--trial-fn", st.fn("fake"))
+    assert r.exit_code == 0, r.output
+    (out / "sweep.yaml").write_text(text)
+    before = sorted(p.name for p in out.iterdir())
+    for args in (["report", out],
+                 ["sweep", "--name", "s", "--out", out, "--resume", "--trial-fn", st.fn("fake")]):
+        r = cli(*args)
+        assert r.exit_code == 2, r.output
+        assert r.stderr.strip().splitlines() == [
+            f"error: {out / 'sweep.yaml'}: expected the sweep.yaml a sweep writes: {fault}"]
+    assert sorted(p.name for p in out.iterdir()) == before

@@ -299,7 +299,42 @@ def read_sweep_yaml(sweep_dir: Path) -> dict[str, Any]:
     except yaml.YAMLError as exc:
         raise SweepError(str(path), "expected the sweep.yaml a sweep writes: it is not YAML ("
                          + " ".join(str(exc).split())[:200] + ")") from None
-    return data if isinstance(data, dict) else {}
+    if data is None:  # an empty file: nothing recorded
+        return {}
+    fault = _sweep_yaml_fault(data)
+    if fault:
+        raise SweepError(str(path), f"expected the sweep.yaml a sweep writes: {fault}")
+    return data
+
+
+SWEEP_YAML_SHAPES: dict[str, tuple[type, ...]] = {
+    "name": (str,), "started": (str,), "overrides": (list,), "seeds": (int,), "grid": (dict,),
+    "git": (dict,), "base_config": (dict,), "previous_runs": (list,)}
+"""The type of each sweep.yaml key that sweep and report read (null is allowed for each)."""
+
+
+def _sweep_yaml_fault(data: Any) -> str:
+    """What in a parsed sweep.yaml is not what a sweep writes ("" when nothing): a hand edit
+    that gave a key another type was a traceback in report and in a resumed sweep."""
+    def kind(v: Any) -> str:
+        return {dict: "a mapping", list: "a list", str: "a string", int: "an integer",
+                bool: "a boolean", float: "a number"}.get(type(v), f"a {type(v).__name__}")
+
+    if not isinstance(data, dict):
+        return f"a mapping, but it is {kind(data)}"
+    nested = {"grid.swept": (data.get("grid"), "swept", (dict,)),
+              "base_config.terrain": (data.get("base_config"), "terrain", (dict,))}
+    checks = [(k, data.get(k), t) for k, t in SWEEP_YAML_SHAPES.items()]
+    checks += [(k, parent.get(sub) if isinstance(parent, dict) else None, t)
+               for k, (parent, sub, t) in nested.items()]
+    for key, value, types in checks:
+        if value is not None and (not isinstance(value, types) or isinstance(value, bool)):
+            want = " or ".join(kind(t()) for t in types)
+            return f"'{key}' is {kind(value)}, not {want}"
+    if isinstance(data.get("overrides"), list) and not all(
+            isinstance(o, str) for o in data["overrides"]):
+        return "'overrides' is not a list of strings"
+    return ""
 
 
 def write_sweep_yaml(sweep_dir: Path, meta: Mapping[str, Any]) -> None:
