@@ -177,18 +177,31 @@ def load_records(sweep_dir: Path, damaged: list[tuple[Path, str]] | None = None
     newest: dict[str, tuple[float, dict[str, Any]]] = {}
     for tid, p in sorted(index_trials(sweep_dir).items()):
         rec = read_record(p)
-        if rec is None or "success" not in rec or "reason" not in rec:
+        why = record_fault(rec)
+        if why:
             if damaged is not None and (p / TRIAL_JSON).exists():
-                why = ("not a trial record (no success and reason)" if rec is not None
-                       else "unreadable or not a JSON object")
                 damaged.append((p / TRIAL_JSON, why))
             continue
+        assert rec is not None  # record_fault says so
         point = rec.get("point")
         key = json.dumps(point, sort_keys=True, default=str) if point else f"id:{tid}"
         mtime = (p / TRIAL_JSON).stat().st_mtime
         if key not in newest or mtime >= newest[key][0]:
             newest[key] = (mtime, rec)
     return sorted((r for _, r in newest.values()), key=lambda r: str(r.get("trial_id", "")))
+
+
+def record_fault(rec: Any) -> str:
+    """Why ``rec`` (a parsed trial.json, or None) is not a trial record; "" when it is one.
+    A record's ``point`` is the mapping of its swept values (a list or a string there, as a
+    hand edit leaves, was a traceback in the report and the resume)."""
+    if rec is None:
+        return "unreadable or not a JSON object"
+    if "success" not in rec or "reason" not in rec:
+        return "not a trial record (no success and reason)"
+    if rec.get("point") is not None and not isinstance(rec["point"], Mapping):
+        return f"not a trial record (its point is a {type(rec['point']).__name__}, not a mapping)"
+    return ""
 
 
 def table_rows(records: Iterable[Mapping[str, Any]],
@@ -286,7 +299,42 @@ def read_sweep_yaml(sweep_dir: Path) -> dict[str, Any]:
     except yaml.YAMLError as exc:
         raise SweepError(str(path), "expected the sweep.yaml a sweep writes: it is not YAML ("
                          + " ".join(str(exc).split())[:200] + ")") from None
-    return data if isinstance(data, dict) else {}
+    if data is None:  # an empty file: nothing recorded
+        return {}
+    fault = _sweep_yaml_fault(data)
+    if fault:
+        raise SweepError(str(path), f"expected the sweep.yaml a sweep writes: {fault}")
+    return data
+
+
+SWEEP_YAML_SHAPES: dict[str, tuple[type, ...]] = {
+    "name": (str,), "started": (str,), "overrides": (list,), "seeds": (int,), "grid": (dict,),
+    "git": (dict,), "base_config": (dict,), "previous_runs": (list,)}
+"""The type of each sweep.yaml key that sweep and report read (null is allowed for each)."""
+
+
+def _sweep_yaml_fault(data: Any) -> str:
+    """What in a parsed sweep.yaml is not what a sweep writes ("" when nothing): a hand edit
+    that gave a key another type was a traceback in report and in a resumed sweep."""
+    def kind(v: Any) -> str:
+        return {dict: "a mapping", list: "a list", str: "a string", int: "an integer",
+                bool: "a boolean", float: "a number"}.get(type(v), f"a {type(v).__name__}")
+
+    if not isinstance(data, dict):
+        return f"a mapping, but it is {kind(data)}"
+    nested = {"grid.swept": (data.get("grid"), "swept", (dict,)),
+              "base_config.terrain": (data.get("base_config"), "terrain", (dict,))}
+    checks = [(k, data.get(k), t) for k, t in SWEEP_YAML_SHAPES.items()]
+    checks += [(k, parent.get(sub) if isinstance(parent, dict) else None, t)
+               for k, (parent, sub, t) in nested.items()]
+    for key, value, types in checks:
+        if value is not None and (not isinstance(value, types) or isinstance(value, bool)):
+            want = " or ".join(kind(t()) for t in types)
+            return f"'{key}' is {kind(value)}, not {want}"
+    if isinstance(data.get("overrides"), list) and not all(
+            isinstance(o, str) for o in data["overrides"]):
+        return "'overrides' is not a list of strings"
+    return ""
 
 
 def write_sweep_yaml(sweep_dir: Path, meta: Mapping[str, Any]) -> None:

@@ -37,13 +37,16 @@ from locoplan.experiment.executors import (
     start_fork_server,
 )
 from locoplan.experiment.grid import Grid, GridPoint, expand_grid, seed_override
-from locoplan.experiment.progress import Progress
+from locoplan.experiment.progress import CheckProgress, Progress
 from locoplan.experiment.status import Status
 from locoplan.experiment.store import SweepError
 from locoplan.outdir import check_out_dir
 
 BACKENDS = ("local", "ray")
 DEFAULT_TIMEOUT_S = 900.0
+MAX_TIMEOUT_S = 2_147_483
+"""The longest --timeout [s]: poll(2), on which a worker's join waits, takes at most 2**31 - 1
+milliseconds (a longer one raised OverflowError in the sweep)."""
 NAME_PATTERN = r"[A-Za-z0-9_.][A-Za-z0-9_.-]*"
 """A sweep name: letters, digits, '_', '-', '.' (not starting with '-')."""
 
@@ -120,36 +123,44 @@ def _at_point(exc: LocoplanError, grid: Grid, point: GridPoint) -> LocoplanError
 
 def plan_trials(grid: Grid, seeds: int,
                 compose: Callable[[list[str]], DictConfig] | None = None,
-                validate: Callable[..., Any] | None = None) -> list[PlannedTrial]:
+                validate: Callable[..., Any] | None = None,
+                progress: TextIO | None = None) -> list[PlannedTrial]:
     """Compose every trial's config, seed-major: all points with seed 0, then all with seed 1,
     ... so that early results cover the grid. ``validate`` (the trial function's checks) runs
     on every point's seed-0 config; one that takes ``parts`` is given one dict for all points,
     to build what points share (a terrain, a robot) once. The first bad point raises a
     LocoplanError that names it. ``compose`` defaults to :func:`compose_config` with one
     :class:`ComposeCache` for the grid (one Hydra composition per distinct set of group
-    overrides: points that differ in values only cost none)."""
+    overrides: points that differ in values only cost none). ``progress``: where the count of
+    points checked goes (:class:`CheckProgress`; default stderr, nothing for a small grid)."""
     if compose is None:
         compose = functools.partial(compose_config, cache=ComposeCache())
     if validate is not None and "parts" in inspect.signature(validate).parameters:
         validate = functools.partial(validate, parts={})
-    per_point = []
-    for p in grid.points:
-        try:
-            cfgs = _seed_configs(p.overrides, seeds, compose)
-            if validate is not None:
-                validate(cfgs[0])
-        except LocoplanError as exc:
-            raise _at_point(exc, grid, p) from None
-        per_point.append(cfgs)
+    bar = CheckProgress(total=len(grid.points), seeds=seeds, stream=progress)
+    digests: dict[str, str] = {}  # each terrain file is read once
+    # per point, per seed: (hash, resolved YAML, planner name)
+    per_point: list[list[tuple[str, str, str | None]]] = []
+    try:
+        for p in grid.points:
+            try:
+                cfgs = _seed_configs(p.overrides, seeds, compose)
+                if validate is not None:
+                    validate(cfgs[0])
+            except LocoplanError as exc:
+                raise _at_point(exc, grid, p) from None
+            per_point.append([(store.config_hash(cfg, s, digests), to_yaml(cfg),
+                               OmegaConf.select(cfg, "planner.name", default=None))
+                              for s, cfg in enumerate(cfgs)])
+            bar.update()
+    finally:
+        bar.close()
     out: list[PlannedTrial] = []
     seen: dict[str, dict[str, Any]] = {}
-    digests: dict[str, str] = {}  # each terrain file is read once
     for s in range(seeds):
-        for point, cfgs in zip(grid.points, per_point, strict=True):
-            cfg = cfgs[s]
+        for point, trials in zip(grid.points, per_point, strict=True):
+            h, config_yaml, planner = trials[s]
             values = {**point.as_dict(), "seed": s}
-            h = store.config_hash(cfg, s, digests)
-            planner = OmegaConf.select(cfg, "planner.name", default=None)
             if planner is None and "planner" in values:
                 planner = str(values["planner"])
             if h in seen:
@@ -157,7 +168,7 @@ def plan_trials(grid: Grid, seeds: int,
                                  "(a value given twice?)")
             seen[h] = values
             out.append(PlannedTrial(h, f"{store.trial_tag(point.as_dict(), s)}-{h}",
-                                    to_yaml(cfg), values, planner))
+                                    config_yaml, values, planner))
     return out
 
 
@@ -175,9 +186,11 @@ def _check_options(name: str, seeds: int, jobs: int | None, backend: str, addres
         check_ray()
     if address and backend != "ray":
         raise SweepError(f"--address {address}", "joining a cluster needs --backend ray")
-    if timeout_s is not None and not timeout_s > 0:  # nan too
-        raise SweepError(f"--timeout {timeout_s:g}", "expected a positive number of seconds "
-                         "(on the command line 0: no limit)")
+    # nan and inf too; a longer wait than a worker's join can make was a traceback
+    if timeout_s is not None and not 0 < timeout_s <= MAX_TIMEOUT_S:
+        raise SweepError(f"--timeout {timeout_s:g}", "expected a positive number of seconds, at "
+                         f"most {MAX_TIMEOUT_S} (24 days, the longest wait a worker's join can "
+                         "make; on the command line 0 or inf: no limit)")
     if retries < 0:
         raise SweepError(f"--retries {retries}", "expected 0 or more")
     if keep not in KEEP:
@@ -238,7 +251,7 @@ def run_sweep(
     base_cfg = compose_config([*grid.base_overrides, seed_override(0)],
                               terrain_file="terrain.path" not in grid.swept_keys, cache=cache)
     planned = plan_trials(grid, seeds, functools.partial(compose_config, cache=cache),
-                          validate=getattr(fn, "validate", None))
+                          validate=getattr(fn, "validate", None), progress=progress)
     out = Path(out_dir) if out_dir is not None else Path("results") / "sweeps" / name
     check_out_dir(out, f"--out '{out}'" if out_dir is not None else f"sweep folder '{out}'")
     existing = store.index_trials(out)
