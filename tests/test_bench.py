@@ -5,10 +5,13 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 from locoplan.experiment import bench_loop as bl
 from locoplan.experiment.outcome import OutcomeMonitor
 
 
+@pytest.mark.slow
 def test_loop_bench_counts_every_tick_and_splits_it_into_its_parts():
     r = bl.bench_loop(1.5)  # flat ground, 1.5 s simulated (1 s of it standing)
     assert r["outcome"] == "timeout"  # walked the whole time (goal out of reach)
@@ -23,6 +26,7 @@ def test_loop_bench_counts_every_tick_and_splits_it_into_its_parts():
     assert "wrapper" not in OutcomeMonitor.check.__qualname__
 
 
+@pytest.mark.slow
 def test_bench_refuses_a_negative_sweep_size_in_one_line():
     r = subprocess.run([sys.executable, "-m", "locoplan.cli", "bench", "--sweep-trials", "-1"],
                        capture_output=True, text=True, timeout=300, check=False)

@@ -61,6 +61,7 @@ def test_trial_writes_its_files(tmp_path):
     (["terrain=flat", "terrain.gap_width=0.3"],
      "override 'terrain.gap_width=0.3': terrain 'flat' has no key 'gap_width'"),
 ])
+@pytest.mark.slow
 def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, args, needle):
     out = tmp_path / "run"
     r = _plan(*args, "--out", str(out), cwd=tmp_path)
@@ -83,6 +84,7 @@ def test_same_seed_same_numbers(tmp_path):
     np.testing.assert_array_equal(ta["joint_pos"], tb["joint_pos"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", [["plan", "terrain=flat", "sim.max_time=1"],
                                      ["plan", "terrain=flat", "--no-sim"],
                                      ["bench", "--sim-seconds", "1"]])
@@ -99,6 +101,7 @@ def test_an_output_folder_that_cannot_be_one_is_one_line_exit_2(tmp_path, comman
     assert (tmp_path / "afile").read_text() == "keep me"
 
 
+@pytest.mark.slow
 def test_a_failed_trial_leaves_no_output_parents_behind(tmp_path):
     r = _plan("terrain=flat", "terrain.resolution=0", "--out", "a/b/run", cwd=tmp_path)
     assert r.returncode == 2
@@ -117,6 +120,7 @@ def test_no_sim_writes_the_plan_and_counts_its_footholds(tmp_path):
     assert r.stdout.strip().endswith(") -> run") and r.stderr == ""
 
 
+@pytest.mark.slow
 def test_no_sim_plan_with_footholds_in_a_gap_is_not_reached_and_warns(tmp_path):
     """The nominal planner ignores the terrain: on the 25 cm gap (x 0.80-1.05 m) some of its
     footholds land on the gap floor. The CoM still passes the goal, but the plan is not reached,
@@ -166,6 +170,7 @@ main()
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
 def test_a_plan_terminated_says_so_exits_128_plus_signal_and_leaves_nothing(tmp_path, sig):
     out = tmp_path / "deep" / "run"
@@ -193,6 +198,7 @@ main()
 """
 
 
+@pytest.mark.slow
 def test_a_report_terminated_says_so_and_exits_143(tmp_path):
     """Not click's "Aborted!" and exit 1: the same line and code as plan and sweep."""
     r = subprocess.run([sys.executable, "-c", TERMINATED_REPORT, str(tmp_path)], cwd=tmp_path,

@@ -72,6 +72,7 @@ def test_an_unknown_option_says_where_it_was_looked_for(tmp_path, monkeypatch):
     assert str(configs_dir().resolve()) in str(e.value)
 
 
+@pytest.mark.slow
 def test_plan_finds_a_users_terrain_option_from_the_command_line(tmp_path):
     # the bad value proves the option was found: it is checked, not "Could not find"
     _my_gap(tmp_path / "configs", -0.5)
@@ -88,6 +89,7 @@ def _png(path):
     return path
 
 
+@pytest.mark.slow
 def test_relative_terrain_paths_are_tried_in_cwd_then_terrains_then_shipped(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     _png(tmp_path / "terrains" / "mine.png")

@@ -159,6 +159,7 @@ def test_footprint_keeps_the_foot_sphere_off_a_rim():
     assert not shallow.unsupported.any()
 
 
+@pytest.mark.slow
 def test_picture_is_written(tmp_path):
     xs, _ = grid()
     z = np.where(xs >= 1.5, -0.3, 0.0)

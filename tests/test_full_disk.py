@@ -80,6 +80,7 @@ def test_the_atomic_writer_fsyncs_before_it_renames(tmp_path, monkeypatch):
     assert calls == ["fsync", "replace"] * 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["config.yaml", "trajectory.npz", "trial.png"])
 def test_plan_on_a_full_disk_is_one_line_exit_2_and_writes_nothing(tmp_path, name):
     disk = tmp_path / "disk"
@@ -102,6 +103,7 @@ def configs(tmp_path, monkeypatch):
     return root
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["sweep.yaml", "config.yaml", "trial.json", "trials.csv"])
 def test_a_sweep_on_a_full_disk_names_the_file_and_resumes_when_there_is_room(
         configs, tmp_path, full, name):
@@ -118,6 +120,7 @@ def test_a_sweep_on_a_full_disk_names_the_file_and_resumes_when_there_is_room(
     assert (s.total, s.ok) == (4, True)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["report.csv", "plot_", "report.md"])
 def test_a_report_on_a_full_disk_names_the_file_and_leaves_no_broken_one(configs, tmp_path,
                                                                         full, name):

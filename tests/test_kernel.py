@@ -35,6 +35,7 @@ def _problems(overrides):
     return planner, pbs
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("terrain", TERRAINS)
 @pytest.mark.parametrize("variant", VARIANTS, ids=lambda v: "-".join(v))
 def test_kernel_matches_numpy_reference(variant, terrain):
@@ -55,12 +56,14 @@ def test_kernel_matches_numpy_reference(variant, terrain):
         assert np.ptp(total_n) > 0  # the population really differs
 
 
+@pytest.mark.slow
 def test_kernel_terms_are_every_numpy_term():
     planner, (pb, _) = _problems(["terrain=flat"])
     _, terms = planner.evaluate(pb.u0[None], pb, np.zeros(1))
     assert set(terms) == set(kernel.TERMS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant", [["planner=coupled"], ["planner=decoupled"]],
                          ids=lambda v: "-".join(v))
 def test_motion_only_rollout_is_the_full_rollouts_motion(variant):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from locoplan.config import compose_config
 from locoplan.control.swing import swing_reference
@@ -53,6 +54,7 @@ def test_leg_stretch_is_the_hfe_to_foot_distance_of_mujoco_kinematics():
         assert abs(got - expected) < 1e-6  # [m]
 
 
+@pytest.mark.slow
 def test_swing_peak_speed_matches_the_executed_swing():
     rng = np.random.default_rng(1)
     for _ in range(30):
@@ -76,6 +78,7 @@ def test_hfe_angle_is_the_hfe_joint_of_mujoco_kinematics():
         assert abs(got - q[1]) < 1e-6, (leg, q)
 
 
+@pytest.mark.slow
 def test_swing_points_and_speed_follow_the_executed_swing_with_a_moved_apex():
     rng = np.random.default_rng(3)
     for sign in (-1.0, 1.0):

@@ -238,6 +238,7 @@ def test_same_seed_same_map_with_every_model_on():
     assert sa["map_rebuilds"] == 3 and sa["map_error_rms_m"] > 0.01
 
 
+@pytest.mark.slow
 def test_the_simulator_keeps_the_true_terrain():
     """Simulation's hfield (and the outcome monitor's map) is the same with and without map
     errors; only the planner's map differs."""
@@ -278,6 +279,7 @@ def test_unknown_model_is_an_error():
         MapErrors.from_config({"noise_sd": 0.01})
 
 
+@pytest.mark.slow
 def test_a_short_trial_plans_on_the_noisy_map(tmp_path):
     """Closed loop, flat, 1 cm noise: rebuilt at every replan, the error the planner saw near the
     CoM is the noise's sigma, map_seen.png is written; errors none: no rebuild, no error."""

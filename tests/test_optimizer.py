@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from locoplan.planning import optimizer
 from locoplan.planning.optimizer import CMASettings, minimize
@@ -50,6 +51,7 @@ def test_cached_cma_options_give_the_same_search_as_fresh_ones():
     assert not np.array_equal(other.z, fresh.z)
 
 
+@pytest.mark.slow
 def test_cma_is_imported_without_scipy_stats_and_pyplot_which_stay_importable():
     code = ("import sys, locoplan.planning.optimizer as o;"
             "print('scipy.stats' in sys.modules, 'matplotlib.pyplot' in sys.modules);"

@@ -50,6 +50,7 @@ def test_the_config_tolerances_are_the_documented_defaults(flat):
     assert set(REASONS) - {"reached_goal"} <= set(FAILURES)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mu", [0.7, 0.4])
 def test_every_foot_contact_has_the_terrains_friction(mu):
     cfg = compose_config(["terrain=flat", "planner=nominal", f"sim.friction={mu}"])

@@ -59,6 +59,7 @@ def rotvec(q_est, q):
     return np.zeros(3) if s == 0 else v / s * 2 * math.atan2(s, w)
 
 
+@pytest.mark.slow
 def test_state_noise_has_the_configured_mean_and_spread(flat):
     cfg, sc = flat
     sim = standing(cfg, sc)
@@ -83,6 +84,7 @@ def test_state_noise_has_the_configured_mean_and_spread(flat):
         assert math.isclose(sensor.summary()[f"{k}_rms"], s * math.sqrt(3), rel_tol=0.05)
 
 
+@pytest.mark.slow
 def test_state_drift_grows_as_configured(flat):
     cfg, sc = flat
     sim = standing(cfg, sc)
@@ -158,6 +160,7 @@ def test_a_torque_step_reaches_the_joints_exactly_k_ticks_later():
     assert np.all(out[:6] == 1.0) and np.all(out[6:] == 10.0)  # commanded at 4, applied at 6
 
 
+@pytest.mark.slow
 def test_a_delay_that_is_not_whole_ticks_is_an_error():
     cfg = compose_config(["terrain=flat", "errors.actuation.delay=0.005"])
     with pytest.raises(ConfigError, match=r"errors.actuation.delay.*whole number"):
@@ -254,6 +257,7 @@ def test_friction_is_drawn_in_its_range_and_simulated(flat):
     ("errors.world.push_interval=0.05", "errors.world.push_interval"),
     ("+errors.world.push_count=3", "errors.world.push_count"),
 ])
+@pytest.mark.slow
 def test_bad_error_values_name_the_key(override, key):
     cfg = compose_config(["terrain=flat", override])
     with pytest.raises(ConfigError) as exc:
@@ -273,6 +277,7 @@ ALL_ON = [  # (a 4 ms delay spins a joint past the speed limit in the first 10 m
 ]
 
 
+@pytest.mark.slow
 def test_every_error_model_on_same_seed_same_numbers():
     cfg = compose_config(ALL_ON)
     a, b = run_trial(cfg), run_trial(cfg)
@@ -306,6 +311,7 @@ def servo_trial(servo, delay, seconds=2.6):
         f"controller.servo_loop={str(servo).lower()}", f"errors.actuation.delay={delay}"]))
 
 
+@pytest.mark.slow
 def test_a_12_ms_delay_spins_a_knee_past_its_speed_limit_unless_the_pd_runs_at_1_khz():
     # With the joint PD in the torque held over a 4 ms tick, its damping overshoots the light
     # lower leg within a tick; one tick of delay more and the swing knee oscillates at the

@@ -42,6 +42,7 @@ def nominal_vector(pb):
     return u
 
 
+@pytest.mark.slow
 def test_optimized_plan_beats_the_nominal_plan_on_stepping_stones():
     _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones")
     st = walking_state(pl, hm, robot, gait, phases=3)
@@ -56,6 +57,7 @@ def test_optimized_plan_beats_the_nominal_plan_on_stepping_stones():
     assert better == 4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("planner,velocity", [
     ("coupled", 0.15),
     pytest.param("coupled", 0.30, marks=pytest.mark.xfail(strict=True, reason=(
@@ -76,6 +78,7 @@ def test_planned_velocity_matches_the_command_on_flat_ground(planner, velocity):
     assert v == pytest.approx(float(cfg.gait.velocity), rel=0.10)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("planner", ["coupled", "decoupled"])
 def test_every_in_bounds_candidate_has_a_finite_cost(planner):
     _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones", planner)
@@ -92,6 +95,7 @@ def test_every_in_bounds_candidate_has_a_finite_cost(planner):
             assert np.all(np.isfinite(val)), name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("planner", ["coupled", "decoupled"])
 def test_same_seed_gives_the_same_plan(planner):
     def plans(seed):
@@ -115,6 +119,7 @@ def test_same_seed_gives_the_same_plan(planner):
     assert any(pa.cost != pc.cost for pa, pc in zip(a, c, strict=False))
 
 
+@pytest.mark.slow
 def test_coupled_footholds_stay_on_stones_for_one_seed():
     """The Done-when check (all of seeds 0..19 in the benchmark), here for one seed."""
     cfg = compose_config(["terrain=stepping_stones", "planner=coupled", "seed=7"])
@@ -152,6 +157,7 @@ def test_factory_builds_both_planners():
         == "CoupledPlanner"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(PLANNERS))
 def test_every_registered_planner_satisfies_the_protocol(name):
     """Each planner.name of the registry builds a Planner (plan, set_map); the CMA-ES ones
@@ -163,6 +169,7 @@ def test_every_registered_planner_satisfies_the_protocol(name):
     assert isinstance(pl, OptimizingPlanner) == (name != "nominal")
 
 
+@pytest.mark.slow
 def test_unknown_planner_name_lists_the_registered_ones():
     _cfg, robot, hm, cm, _pl, _gait = setup("flat")
     cfg = compose_config(["terrain=flat", "planner.name=cupled"])
@@ -174,6 +181,7 @@ def test_unknown_planner_name_lists_the_registered_ones():
         assert name in msg
 
 
+@pytest.mark.slow
 def test_first_plan_frees_the_start_cop_only_when_asked():
     """The first-plan branch is explicit: problem(first=...) overrides the planner's record."""
     _cfg, robot, hm, _cm, pl, gait = setup("flat")
@@ -185,6 +193,7 @@ def test_first_plan_frees_the_start_cop_only_when_asked():
     assert pl.problem(st, first=True).layout.cop0_idx is not None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("planner", ["nominal", "coupled", "decoupled"])
 def test_plan_only_rollout_walks_from_the_trials_start_state(planner):
     """The kinematic rollout starts where the trial's first plan does (CoM shifted into the

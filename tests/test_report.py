@@ -24,6 +24,7 @@ def test_wilson_interval_matches_hand_computation():
     assert all(math.isnan(x) for x in wilson_interval(0, 0))
 
 
+@pytest.mark.slow
 def test_wilson_interval_agrees_with_scipy():
     stats = pytest.importorskip("scipy.stats")
     for k, n in ((0, 5), (3, 4), (45, 50), (123, 400)):
@@ -82,6 +83,7 @@ def test_summary_of_a_hand_made_sweep(tmp_path):
     assert math.isnan(c2.mean_velocity_mps)
 
 
+@pytest.mark.slow
 def test_report_files_and_the_coupled_versus_decoupled_comparison(tmp_path):
     path = write_report(_sweep(tmp_path, HAND))
     with open(tmp_path / "report.csv", newline="") as f:

@@ -39,12 +39,14 @@ def test_a_value_no_trial_can_run_with_is_named(override, message):
         .startswith(message), str(err.value)
 
 
+@pytest.mark.slow
 def test_the_shipped_config_and_whole_step_rates_pass():
     check_run_config(compose_config([]))
     for rate in (1000, 500, 250, 200, 125, 100):
         check_run_config(compose_config(["terrain=flat", f"controller.rate={rate}"]))
 
 
+@pytest.mark.slow
 def test_plan_with_a_bad_rate_is_one_line_exit_2_and_writes_nothing(tmp_path):
     r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", "terrain=flat",
                         "controller.rate=300", "--out", "o"], cwd=tmp_path,

@@ -63,6 +63,7 @@ def test_preset_overrides_are_replaced_by_command_line_keys():
         "planner=a,b", "terrain=flat", "x=1"]
 
 
+@pytest.mark.slow
 def test_sweep_writes_one_folder_per_trial_and_a_row_per_trial(configs, tmp_path):
     out = tmp_path / "s"
     s = run_sweep(GRID, "s", 3, out_dir=out, jobs=2, trial_fn=st.fn("fake"))
@@ -117,6 +118,7 @@ def test_every_kind_of_failure_is_recorded_and_the_sweep_goes_on(configs, tmp_pa
     assert len(read_csv(out / "trials.csv")) == 6
 
 
+@pytest.mark.slow
 def test_retries_rerun_a_trial_that_raised(configs, tmp_path):
     once = run_sweep([], "r0", 1, out_dir=tmp_path / "r0", trial_fn=st.fn("flaky"))
     twice = run_sweep([], "r1", 1, out_dir=tmp_path / "r1", retries=1, trial_fn=st.fn("flaky"))

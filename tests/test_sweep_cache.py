@@ -56,6 +56,7 @@ def test_a_composition_is_the_one_hydra_composes_and_fails_alike(by_hydra):
     assert _composed(BAD[0])[0] == "error"
 
 
+@pytest.mark.slow
 def test_a_cached_composition_is_a_copy_later_overrides_do_not_reach():
     cache = ComposeCache()
     a = compose_config(["terrain=flat", "sim.max_time=2"], cache=cache)
@@ -79,6 +80,7 @@ def test_a_grid_plans_the_same_trials_with_and_without_the_caches(validate, monk
         (t.trial_id, t.dirname, t.config_yaml, t.point, t.planner) for t in fresh]
 
 
+@pytest.mark.slow
 def test_validation_builds_each_distinct_terrain_once_and_shares_no_map_between_two():
     parts: dict = {}
     flat = compose_config(["terrain=flat"])
@@ -118,6 +120,7 @@ def test_a_scenario_from_shared_parts_is_the_scenario_built_alone(overrides):
     assert np.array_equal(shared.rng.random(8), alone.rng.random(8))
 
 
+@pytest.mark.slow
 def test_the_seeds_a_sweep_derives_are_the_configs_composed_with_those_seeds():
     grid = expand_grid(["terrain=flat", "sim.max_time=2"])
     planned = plan_trials(grid, 4)  # seeds 2 and 3 derived from seed 0's config
@@ -127,6 +130,7 @@ def test_the_seeds_a_sweep_derives_are_the_configs_composed_with_those_seeds():
                                                         f"seed={s}"]))
 
 
+@pytest.mark.slow
 def test_a_nested_group_override_composes_as_hydra_composes_it(tmp_path, monkeypatch, by_hydra):
     root = tmp_path / "configs"
     (root / "terrain" / "extras").mkdir(parents=True)

@@ -41,6 +41,7 @@ def test_bad_options_exit_2(configs, cli, tmp_path, args):
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.slow
 def test_timeout_inf_is_no_limit_like_0(configs, cli, tmp_path):
     """Issue 11: --timeout inf (and any wait longer than poll's 2**31 - 1 ms) was a traceback."""
     import yaml
@@ -59,6 +60,7 @@ def test_timeout_inf_is_no_limit_like_0(configs, cli, tmp_path):
         "limit)"]
 
 
+@pytest.mark.slow
 def test_sweep_with_failed_trials_exits_1_and_lists_them(configs, cli, tmp_path):
     out = tmp_path / "f"
     r = cli("sweep", "terrain=gap", "--name", "f", "--seeds", "3", "--jobs", "2", "--out", out,
@@ -76,6 +78,7 @@ def test_sweep_with_failed_trials_exits_1_and_lists_them(configs, cli, tmp_path)
     assert r.exit_code == 2 and "--resume" in r.stderr  # refuses to overwrite
 
 
+@pytest.mark.slow
 def test_clean_sweep_exits_0(configs, cli, tmp_path):
     r = cli("sweep", "planner=coupled,decoupled", "--name", "ok", "--seeds", "2",
             "--out", tmp_path / "ok", "--trial-fn", st.fn("fake"))
@@ -83,6 +86,7 @@ def test_clean_sweep_exits_0(configs, cli, tmp_path):
     assert "4 trials (0 already done, 4 run)" in r.stderr
 
 
+@pytest.mark.slow
 def test_an_output_folder_that_is_a_file_exits_2_writing_nothing(configs, cli, tmp_path):
     (tmp_path / "afile").write_text("keep me")
     for out in (tmp_path / "afile", tmp_path / "afile" / "sub"):

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -23,6 +24,7 @@ def _image(path: Path, z_max: float, value: int = 40) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_a_bad_value_in_any_grid_point_is_one_line_exit_2_nothing_written(cli, tmp_path):
     out = tmp_path / "x"
     # the real trial function: its checks (the terrain is built) run before any trial
@@ -77,6 +79,7 @@ def test_a_missing_image_in_the_list_is_named(cli, tmp_path):
     assert not (tmp_path / "img").exists()
 
 
+@pytest.mark.slow
 def test_an_edited_terrain_file_runs_again_on_resume(cli, tmp_path):
     a = _image(tmp_path / "a.png", 0.1)
     args = ("sweep", "terrain=image", f"terrain.path={a}", "--name", "img",
@@ -98,6 +101,7 @@ def test_an_edited_terrain_file_runs_again_on_resume(cli, tmp_path):
     assert [row["trials"] for row in table] == ["1"]
 
 
+@pytest.mark.slow
 def test_the_sweep_is_named_after_its_out_folder(cli, tmp_path):
     out = tmp_path / "my-gaps"
     r = cli("sweep", "terrain=gap", "terrain.gap_width=0.1,0.2", "--out", out,
@@ -108,6 +112,7 @@ def test_the_sweep_is_named_after_its_out_folder(cli, tmp_path):
     assert r.exit_code == 2 and "--name" in r.stderr  # neither --name nor --out nor --preset
 
 
+@pytest.mark.slow
 def test_an_unquoted_non_ascii_path_says_to_quote_it_and_quoted_it_sweeps(cli, tmp_path):
     a = _image(tmp_path / "héight.png", 0.1)
     b = _image(tmp_path / "b.png", 0.2)
@@ -126,6 +131,7 @@ def test_an_unquoted_non_ascii_path_says_to_quote_it_and_quoted_it_sweeps(cli, t
     assert paths == {str(a), str(b)}
 
 
+@pytest.mark.slow
 def test_a_large_grid_counts_its_checks_and_a_bad_last_point_is_still_the_last_line(cli,
                                                                                      tmp_path):
     """Issue 11: a 1000-point grid validated silently for minutes. The checks before any trial
@@ -142,6 +148,7 @@ def test_a_large_grid_counts_its_checks_and_a_bad_last_point_is_still_the_last_l
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_a_large_grid_checked_then_run(cli, tmp_path, monkeypatch):
     root = st.make_config_tree(tmp_path / "configs")
     monkeypatch.setattr("locoplan.config.config_dirs", lambda: [root])

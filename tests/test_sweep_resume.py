@@ -56,6 +56,7 @@ def table(out: Path) -> list[dict[str, str]]:
     return sorted(rows, key=lambda r: r["trial_id"])
 
 
+@pytest.mark.slow
 def test_resume_runs_only_the_missing_trials_and_a_new_point(configs, tmp_path, monkeypatch):
     out, log = tmp_path / "s", tmp_path / "log1"
     monkeypatch.setenv(st.ENV_LOG, str(log))
@@ -76,6 +77,7 @@ def test_resume_runs_only_the_missing_trials_and_a_new_point(configs, tmp_path, 
     assert len(table(out)) == 12
 
 
+@pytest.mark.slow
 def test_failed_trials_are_kept_on_resume_unless_retry_failed(configs, tmp_path, monkeypatch):
     out = tmp_path / "f"
     run_sweep([], "f", 2, out_dir=out, trial_fn=st.fn("flaky"))  # seed 0 and 1 raise once
@@ -192,6 +194,7 @@ def test_sweep_terminated_says_so_exits_143_and_leaves_a_current_table(configs, 
     assert (s.resumed, s.ran, s.ok) == (4, 4, True)
 
 
+@pytest.mark.slow
 def test_a_worker_terminated_with_the_sweep_is_left_for_resume(configs, tmp_path):
     out = tmp_path / "t"
     s = run_sweep([], "t", 1, out_dir=out, retries=2, trial_fn=st.fn("terminated"))

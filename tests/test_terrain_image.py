@@ -236,6 +236,7 @@ def test_derived_hole_threshold_on_the_shipped_examples(tmp_path):
     assert load("stones16.png", {"hole_below"}, hole_below="none").hole_below is None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("overrides, holes", [
     (["terrain=gap"], True), (["terrain=gap", "terrain.far_side=-0.12"], True),
     (["terrain=stepping_stones"], True), (["terrain=paper_stones"], True),
@@ -303,6 +304,7 @@ def test_max_pixels_is_a_config_value_and_the_limit_is_inclusive(tmp_path):
         load(path, max_pixels=0)
 
 
+@pytest.mark.slow
 def test_a_huge_image_is_one_line_exit_2_nothing_written(tmp_path):
     path = tmp_path / "huge.png"  # 10000 x 10000 pixels in about 130 kB
     cv2.imwrite(str(path), np.zeros((10000, 10000), np.uint8))

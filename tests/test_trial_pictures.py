@@ -58,6 +58,7 @@ def scene(kept):
     return Scenario(load_yaml(str(kept / "config.yaml")))
 
 
+@pytest.mark.slow
 def test_a_failed_trial_of_a_sweep_keeps_its_plan_and_pictures(kept):
     for name in (*KEPT, "trajectory.npz", "config.yaml", "trial.json"):
         assert (kept / name).is_file(), name
@@ -69,6 +70,7 @@ def test_a_failed_trial_of_a_sweep_keeps_its_plan_and_pictures(kept):
     assert not list(kept.glob(".*.tmp"))  # atomic writes leave no temporaries
 
 
+@pytest.mark.slow
 def test_show_redraws_exactly_what_the_sweep_kept(kept, tmp_path):
     from locoplan.cli import app
 
@@ -79,6 +81,7 @@ def test_show_redraws_exactly_what_the_sweep_kept(kept, tmp_path):
         assert (tmp_path / "again" / name).read_bytes() == (kept / name).read_bytes(), name
 
 
+@pytest.mark.slow
 def test_the_touchdowns_logged_are_where_the_feet_were_then(kept):
     data = load_trial_data(kept)
     tr = data.traj
@@ -243,6 +246,7 @@ def test_keep_policy_chooses_whose_files_are_kept(configs, tmp_path, keep):
     assert _kept(out) == want
 
 
+@pytest.mark.slow
 def test_a_rerun_trial_leaves_no_files_of_its_earlier_attempt(configs, tmp_path):
     out = tmp_path / "r"
     run_sweep(["terrain=gap"], "r", 3, out_dir=out, jobs=2, trial_fn=st.fn("keeping"),

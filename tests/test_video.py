@@ -95,6 +95,7 @@ def test_no_gl_is_a_one_line_error_and_the_trial_stays(trial, tmp_path):
     assert sorted(p.name for p in d.iterdir()) == ["config.yaml", "trajectory.npz"]
 
 
+@pytest.mark.slow
 def test_video_needs_a_simulation(tmp_path):
     out = tmp_path / "nosim"
     proc = _locoplan("plan", "terrain=flat", "--no-sim", "--video", "--out", str(out))
