@@ -80,3 +80,23 @@ def test_motion_only_rollout_is_the_full_rollouts_motion(variant):
             np.testing.assert_array_equal(getattr(motion, name), getattr(full, name),
                                           err_msg=name)
         assert motion.reach is None and motion.cop_margin is None
+
+
+@pytest.mark.parametrize("terrain", ["paper_stones", "flat", "gap"])
+def test_the_warm_problem_has_the_argument_types_of_every_replan(terrain):
+    """The sweep's fork server loads the compiled kernel with one call on kernel.warm_problem
+    (experiment/warm.py): only if its arguments have the numba types of a real replan's, on
+    every terrain (a flat map's grid is a broadcast view, a HeightMap's own read-only), is the
+    version it loads the one the trials use (numba compiles one version per argument type)."""
+    from dataclasses import fields
+
+    from numba import typeof
+
+    cfg = compose_config([f"terrain={terrain}"])
+    robot, hm, _cm, planner, gait, _ = build(cfg)
+    pb = planner.problem(start_state(robot, hm, gait, float(cfg.planner.stability_margin)))
+    real, warm = planner.kernel_problem(pb), kernel.warm_problem()
+    def types(kp):  # not dataclasses.astuple: it copies the arrays (a copy is writable)
+        return [(f.name, typeof(getattr(kp, f.name))) for f in fields(kp)]
+
+    assert types(real) == types(warm)

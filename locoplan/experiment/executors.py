@@ -53,34 +53,40 @@ LOG_TAIL_BYTES = 64_000
 TRACEBACK_LINES = 15
 KEEP = ("failures", "all", "none")
 """``sweep --keep``: the trials whose plan and pictures are kept (failures: unsuccessful ones)."""
-PRELOAD = ("locoplan.experiment.trial", "locoplan.experiment.warm", "matplotlib.figure",
-           "matplotlib.backends.backend_agg", "locoplan.cli")
-"""Modules the fork server imports once for all trials (warm: the compiled kernels loaded;
-matplotlib: the pictures of the trials ``--keep`` keeps, about 1 s of CPU to import;
-locoplan.cli: what the ``locoplan`` script imports, which multiprocessing reruns in every
-worker of a sweep started from it, as ``__mp_main__``, about 40 ms of CPU each)."""
+PRELOAD = ("locoplan.experiment.trial", "locoplan.experiment.warm", "locoplan.cli")
+"""Modules the fork server imports once for all trials (warm: the planner's modules and the
+compiled kernel loaded; locoplan.cli: what the ``locoplan`` script imports, which
+multiprocessing reruns in every worker of a sweep started from it, as ``__mp_main__``, about
+40 ms of CPU each)."""
+PRELOAD_PICTURES = ("matplotlib.figure", "matplotlib.backends.backend_agg")
+"""Preloaded too when a sweep keeps pictures (``--keep`` failures or all): matplotlib, about
+0.4 s of CPU to import, once instead of in every kept trial."""
 _FORK = None
 
 
-def _fork_context():
-    """The multiprocessing context whose processes fork from the preloaded server."""
+def _fork_context(pictures: bool = True):
+    """The multiprocessing context whose processes fork from the preloaded server; its preload
+    is fixed by the first call (``pictures``: with :data:`PRELOAD_PICTURES`)."""
     global _FORK
     if _FORK is None:
         import multiprocessing as mp
 
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(list(PRELOAD))
+        ctx.set_forkserver_preload([*PRELOAD, *(PRELOAD_PICTURES if pictures else ())])
         _FORK = ctx
     return _FORK
 
 
-def start_fork_server() -> None:
+def start_fork_server(keep: str = "failures") -> None:
     """Start the fork server now (it imports PRELOAD, a few seconds, in its own process) rather
     than at the first trial: a sweep calls it before composing and validating its grid, which
-    then overlaps those imports. Idempotent; the server exits with this process."""
+    then overlaps those imports. ``keep``: the sweep's ``--keep``; with ``none`` no trial draws
+    a picture and matplotlib is not preloaded (the server's preload is the first sweep's; a
+    later sweep of this process that keeps pictures imports matplotlib in each kept trial).
+    Idempotent; the server exits with this process."""
     from multiprocessing import forkserver
 
-    _fork_context()
+    _fork_context(pictures=keep != "none")
     forkserver.ensure_running()
 
 

@@ -244,7 +244,7 @@ def run_sweep(
     _check_options(name, seeds, jobs, backend, address, timeout_s, retries, keep)
     grid = expand_grid(overrides)
     if backend == "local":  # its imports run while this process imports, composes, validates
-        start_fork_server()
+        start_fork_server(keep)
     fn = resolve_trial_fn(trial_fn)
     cache = ComposeCache()
     # the constant overrides only: a swept terrain.path is not a file yet

@@ -1,5 +1,8 @@
-"""Imported by the sweep's fork server (executors.PRELOAD): loads the compiled planner objective
-(numba's on-disk cache, about a second) once, so that every forked trial starts with it loaded.
+"""Imported by the sweep's fork server (executors.PRELOAD): imports the planner's modules and
+loads the compiled planner objective (numba's on-disk cache, about half a second) once, so that
+every forked trial starts with them loaded. The kernel is loaded by one call on
+:func:`~locoplan.planning.kernel.warm_problem`, a tiny problem of the planner's argument types:
+no config is composed and no scenario built (about 0.5 s of CPU less on the first trial's path).
 
 Warming is an optimisation only: any failure here is swallowed (a trial then loads the kernel
 itself), because an exception would kill the fork server and with it every trial.
@@ -9,23 +12,17 @@ from __future__ import annotations
 
 
 def warm() -> bool:
-    """Evaluate the compiled objective once on a small flat-ground problem; True if it ran."""
+    """Import what a trial's planner imports and evaluate the compiled objective once; True if
+    it ran."""
     try:
         import numpy as np
 
-        from locoplan.config import compose_config
+        import locoplan.planning.coupled
+        import locoplan.planning.rollout
+        import locoplan.scenario  # noqa: F401 -- imported for the trials forked after this
         from locoplan.planning import kernel
-        from locoplan.planning.coupled import CoupledPlanner
-        from locoplan.planning.rollout import start_state
-        from locoplan.scenario import Scenario
 
-        cfg = compose_config(["terrain=flat", "planner=coupled"])
-        sc = Scenario(cfg)
-        planner = sc.planner
-        assert isinstance(planner, CoupledPlanner)  # planner=coupled
-        state = start_state(sc.robot, sc.heightmap, sc.gait, float(cfg.planner.stability_margin))
-        pb = planner.problem(state)
-        kernel.objective(pb.u0[None, :], np.zeros(1), planner.kernel_problem(pb))
+        kernel.objective(np.full((1, 2), 0.3), np.zeros(1), kernel.warm_problem())
         return True
     except Exception:  # noqa: BLE001 -- see the module docstring
         return False

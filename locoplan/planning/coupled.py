@@ -41,6 +41,18 @@ own rule point (paper.md section 3: a change of timing or CoP moves every later 
 own rule point bounding the foothold softly (cost term 'region')."""
 
 
+def _readonly(a: NDArray) -> NDArray:
+    """A C-contiguous read-only float64 view or copy of a map grid: every terrain's grids then
+    have one type for the compiled kernel (a broadcast flat map's copy would be writable, a
+    HeightMap's own grid is read-only), so one compiled version serves all (kernel.warm_problem).
+    """
+    c = np.ascontiguousarray(a, dtype=np.float64)
+    if c.flags.writeable:
+        c = c.view()
+        c.setflags(write=False)
+    return c
+
+
 def _costed(a: NDArray | None) -> NDArray:
     """A Trajectory field that only a rollout with costs=True fills in."""
     if a is None:
@@ -209,9 +221,8 @@ class CoupledPlanner:
             fixed=nan2 if pb.fixed_footholds is None else np.ascontiguousarray(
                 pb.fixed_footholds, float),
             anchors=nan2 if pb.anchors is None else np.ascontiguousarray(pb.anchors, float),
-            samples=model.s.astype(float), z=np.ascontiguousarray(hm.z),
-            zfoot=np.ascontiguousarray(model.foot_ground.z),
-            cost=np.ascontiguousarray(self.cm.total, float),
+            samples=model.s.astype(float), z=_readonly(hm.z), zfoot=_readonly(model.foot_ground.z),
+            cost=_readonly(self.cm.total),
             grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
                            hole, 0.0]),
             hips=np.ascontiguousarray(np.column_stack(

@@ -571,6 +571,37 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         out[c, 14] = e_next
 
 
+def warm_problem(horizon: int = 6) -> KernelProblem:
+    """A small problem of KernelProblem's exact argument types (the planner's: int64 indices,
+    C-contiguous float64 arrays), so that one :func:`objective` call on it loads the compiled
+    kernel from numba's on-disk cache, as a real replan's first call would, without building a
+    scenario (the sweep's fork server: experiment/warm.py). All phases are four-leg stances on
+    flat ground, which visits no swing code but loads the whole compiled module."""
+    H = horizon
+    i64 = np.int64
+    z = np.zeros((8, 8))
+    z.setflags(write=False)  # as CoupledPlanner.kernel_problem passes the map grids
+    feet = np.array([[0.37, 0.32, 0.0], [-0.37, 0.32, 0.0], [-0.37, -0.32, 0.0],
+                     [0.37, -0.32, 0.0]])
+    edges = np.tile(np.array([[0, 1], [1, 2], [2, 3], [3, 0]], dtype=i64), (H, 1, 1))
+    params = np.zeros(36)
+    params[_P_HNOM], params[_P_PMIN], params[_P_PMAX], params[_P_NPH] = 0.55, 0.4, 0.7, H
+    params[_P_THIGH] = params[_P_SHANK] = 0.35
+    params[_P_APEX:_P_APEX + 4] = 0.5
+    return KernelProblem(
+        t_idx=np.zeros(H, dtype=i64), dp_idx=np.ones((H, 2), dtype=i64),
+        df_idx=np.zeros((H, 2), dtype=i64), cop0_idx=np.array([-1, -1], dtype=i64),
+        swing=np.full(H, -1, dtype=i64), edges=edges,
+        support=np.tile(np.arange(4, dtype=i64), (H, 1)), t_nom=np.cumsum(np.full(H, 0.3)),
+        com=np.zeros(2), vel=np.zeros(2), cop=np.zeros(2), feet=feet, R=np.eye(2),
+        offsets=np.ascontiguousarray(feet[:, :2]), xi_ref=np.full((H, 2), np.nan),
+        fixed=np.full((H, 2), np.nan), anchors=np.full((H, 2), np.nan),
+        samples=np.array([0.0, 0.5, 1.0]), z=z, zfoot=z, cost=z,
+        grid=np.array([-1.0, -1.0, 0.3, 1.1, 1.1, np.nan, 0.0]),
+        hips=np.zeros((4, 6)), params=params, weights=np.ones(len(TERMS)),
+        flags=np.zeros(5, dtype=i64))
+
+
 def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, NDArray]:
     """Weighted total (P,) and unweighted terms (P, len(TERMS)) of parameter vectors U (P, n)
     [physical units] with box excess (P,) [scaled units]."""
