@@ -265,3 +265,50 @@ def test_an_unknown_cost_weight_is_refused_with_its_key():
 
     with pytest.raises(ConfigError, match=r"planner\.weights\.velocty"):
         build(compose_config(["+planner.weights.velocty=1.0"]))
+
+
+@pytest.mark.parametrize("leg", ["lh", "rh", "lf", "rf"])
+def test_the_leg_term_sees_a_riser_edge_that_crosses_the_shank_between_its_points(leg):
+    """A foot on the ground by a 10 cm riser, the trunk at its nominal height: a hind foot
+    before a step up (its knee points forward), a front foot after a step down (its knee points
+    back). For every riser position where the shank capsule (its axis sampled every 2 mm from
+    the foot centre to the knee, radius robot.shank_radius) cuts the riser's edge by more than
+    5 mm, the planner's leg term (HorizonModel._legs: the LEG_SAMPLES on the terrain dilated by
+    leg_ground_radius, each held its capsule's radius plus planner.leg_clearance above it:
+    vertically, so a graze of a sloped shank within the margin may pass) is > 0. With the
+    shank's points at its thirds on the bare map, a hind foot 11 cm before a riser rested its
+    shank on the edge while the term said 0 (a trial on terrain=step fell)."""
+    from locoplan.planning.horizon import CCW
+    from locoplan.planning.rollout import build
+
+    i = CCW.index(leg)
+    hind = leg[1] == "h"
+    seen = 0
+    for d in np.arange(0.04, 0.30, 0.01):  # the riser's distance ahead of (hind) or behind the foot
+        step_x = 0.6 + d if hind else 0.6 - d
+        cfg = compose_config(["terrain=step", "terrain.height=0.1", f"terrain.step_x={step_x}",
+                              f"terrain.direction={'up' if hind else 'down'}"])
+        robot, _hm, _cm, planner, _gait, _ = build(cfg)
+        model = planner.model
+        z_foot = 0.0 if hind else -0.1
+        foot = np.array([0.6, 0.32 if leg[0] == "l" else -0.32, z_foot])
+        com = np.array([0.6 - model.hips_rel[i][0], 0.0])  # the hip over the foot
+        R = np.eye(2)
+        ground = np.full(1, z_foot)
+        _ex, _stretch, dip = model._legs(foot[None], com[None], ground, np.zeros(1), i, R)
+        # the exact capsule: the knee from leg_points, the axis from the foot centre to it
+        centre = foot + [0, 0, robot.foot_radius]
+        rel_xy, rel_z = trunk_relative(centre, com, ground[0], np.zeros(()), model.hips_rel[i],
+                                       model.h_nom, R)
+        pts = leg_points(rel_xy, rel_z, centre, R[:, 0], 0.0, model.hfe_offset, model.thigh,
+                         model.shank, model.knee_sign[i])
+        knee = pts[next(k for k, (p, _) in enumerate(LEG_SAMPLES) if p == 1.0)]
+        s = np.linspace(0.0, 1.0, 176)[:, None]
+        axis = centre * (1 - s) + knee * s
+        top = z_foot + 0.1  # the riser's top edge at (step_x, top) in the x-z plane
+        gap = np.hypot(axis[:, 0] - step_x, axis[:, 2] - top).min()
+        higher = (axis[:, 0] >= step_x) if hind else (axis[:, 0] <= step_x)
+        if gap < robot.shank_radius - 0.005 or (higher & (axis[:, 2] < top)).any():
+            seen += 1
+            assert float(dip[0]) > 0.0, (leg, step_x)
+    assert seen >= 3  # the poses above do cut the edge

@@ -222,6 +222,7 @@ class CoupledPlanner:
                 pb.fixed_footholds, float),
             anchors=nan2 if pb.anchors is None else np.ascontiguousarray(pb.anchors, float),
             samples=model.s.astype(float), z=_readonly(hm.z), zfoot=_readonly(model.foot_ground.z),
+            zleg=_readonly(model.leg_ground.z),
             cost=_readonly(self.cm.total),
             grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
                            hole, 0.0]),

@@ -9,7 +9,9 @@ loop for all phases at once. The resulting :class:`Trajectory` is what the cost 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from numpy.typing import NDArray
@@ -333,10 +335,22 @@ def hfe_excess(rel_xy: NDArray, rel_z: NDArray, hfe_offset: float, thigh: float,
     return thigh * (np.maximum(lo - theta, 0.0) + np.maximum(theta - hi, 0.0))
 
 
-LEG_SAMPLES = ((1.0 / 3.0, "shank"), (2.0 / 3.0, "shank"), (1.0, "thigh"), (1.5, "thigh"))
+LEG_SAMPLES = ((0.25, "shank"), (0.5, "shank"), (0.75, "shank"), (1.0, "thigh"), (1.5, "thigh"))
 """Points of a leg that :func:`leg_clearance` holds above the terrain: (position along the
 foot -> knee -> HFE line, 0 the foot centre, 1 the knee, 2 the HFE; the capsule whose radius
-applies). The knee takes the thigh's (larger) radius."""
+applies). The knee takes the thigh's (larger) radius. The points see the terrain dilated by half
+the shank's sample spacing (:func:`leg_ground_radius`), so that an edge between two points is
+seen by the nearer one: with the shank sampled at its thirds on the bare map, a hind foot 11 cm
+before a 10 cm riser rested its shank on the edge while every point cleared it."""
+
+
+def leg_ground_radius(shank: float, resolution: float) -> float:
+    """[m] the radius by which the terrain the leg points meet is dilated (HeightMap.dilated):
+    half the largest spacing of the :data:`LEG_SAMPLES` on the shank (foot centre to knee),
+    rounded up to whole cells of the map (an edge lies anywhere between two nodes)."""
+    pos = [0.0] + [p for p, _part in LEG_SAMPLES if p <= 1.0]
+    half = 0.5 * shank * max(b - a for a, b in pairwise(pos))
+    return math.ceil(half / resolution - 1e-9) * resolution
 
 
 def leg_points(rel_xy: NDArray, rel_z: NDArray, foot: NDArray, heading: NDArray,
@@ -438,6 +452,7 @@ class HorizonModel:
         self.leg_margin = float(leg_clearance)  # [m] on top of the capsules' radii
         self.follow = float(attitude_follow)  # the trunk's pitch: this x the 4-foot plane's
         self.foot_ground = heightmap.dilated(self.foot_radius)  # what a swing's foot meets
+        self.leg_ground = self._leg_ground(heightmap)  # what the leg points meet
         self.gait = gait
         self.h_nom = float(robot.com_height)
         self.rule_code = {"paper": 0, "neutral": 1, "command": 2}[foothold_rule]
@@ -460,6 +475,11 @@ class HorizonModel:
         """Roll out on this height map from now on."""
         self.hm = heightmap
         self.foot_ground = heightmap.dilated(self.foot_radius)
+        self.leg_ground = self._leg_ground(heightmap)
+
+    def _leg_ground(self, heightmap):
+        """The terrain the leg points meet: dilated by :func:`leg_ground_radius`."""
+        return heightmap.dilated(leg_ground_radius(self.shank, heightmap.resolution))
 
     def _legs(self, foot: NDArray, com: NDArray, ground: NDArray, pitch: NDArray, i,
               R: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -473,7 +493,7 @@ class HorizonModel:
         ex = hfe_excess(rel_xy, rel_z, self.hfe_offset, self.thigh, self.shank, self.hfe_lo[i],
                         self.hfe_hi[i], self.knee_sign[i])
         dip = leg_clearance(rel_xy, rel_z, foot + np.array([0.0, 0.0, self.foot_radius]),
-                            R[:, 0], pitch, self.hm.height, self.hfe_offset, self.thigh,
+                            R[:, 0], pitch, self.leg_ground.height, self.hfe_offset, self.thigh,
                             self.shank, self.knee_sign[i], self.radii, self.leg_margin)
         return ex, leg_stretch(rel_xy, rel_z, self.hfe_offset), dip
 

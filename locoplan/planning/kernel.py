@@ -53,6 +53,7 @@ class KernelProblem:
     samples: NDArray     # (K,) CoP sample fractions in [0, 1]
     z: NDArray           # (ny, nx) [m] height map
     zfoot: NDArray       # (ny, nx) [m] the height map dilated by the foot radius (swing paths)
+    zleg: NDArray        # (ny, nx) [m] the height map the leg points meet (horizon.leg_ground)
     cost: NDArray        # (ny, nx) cost map
     grid: NDArray        # (7,): x0, y0, res, x_max, y_max, hole_below (nan: none), unused
     hips: NDArray        # (4, 6) [m] hips relative to the CoM / the ground less the foot radius,
@@ -160,12 +161,11 @@ def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, x0, y0, res, rs,
     cz = -dz / max(rho, 1e-9)
     cp, sp = math.cos(pitch), math.sin(pitch)
     e = 0.0
-    for k in range(4):
-        if k == 0:
-            up, rp, rad = u + (uk - u) * (1.0 / 3.0), r + (rk - r) * (1.0 / 3.0), rs
-        elif k == 1:
-            up, rp, rad = u + (uk - u) * (2.0 / 3.0), r + (rk - r) * (2.0 / 3.0), rs
-        elif k == 2:
+    for k in range(5):  # horizon.LEG_SAMPLES
+        if k < 3:
+            q = 0.25 * (k + 1)
+            up, rp, rad = u + (uk - u) * q, r + (rk - r) * q, rs
+        elif k == 3:
             up, rp, rad = uk, rk, rt
         else:
             up, rp, rad = uk * 0.5, rk * 0.5, rt
@@ -321,8 +321,8 @@ def _edge_distance(feet, e, px, py):
 
 @njit(cache=True)
 def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support, t_nom, com,
-               vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, zfoot, cmap,
-               grid, hips, params, weights, flags, out):
+               vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, zfoot, zleg,
+               cmap, grid, hips, params, weights, flags, out):
     P = U.shape[0]
     H = t_idx.shape[0]
     K = samples.shape[0]
@@ -384,7 +384,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             if j == 0:  # the trunk at the phase start (later: the previous phase's end)
                 g_s, p_s = _frame(feet, x, y, hdx, hdy, follow)
                 r_end, d_end = _stance(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
-                                       l2, dip_on, z, x0g, y0g, res, footr, rs, rt, legm)
+                                       l2, dip_on, zleg, x0g, y0g, res, footr, rs, rt, legm)
             e_reach += r_end
             e_clear += d_end
             dx0, dy0 = x - px, y - py
@@ -494,7 +494,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
                 hmax, dmax = _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x, y, xe, ye, g_s,
                                            p_s, g_e, p_e, hips, i, R, h_nom, hfe, l1, l2, dip_on,
-                                           z, x0g, y0g, res, footr, rs, rt, legm, 2)
+                                           zleg, x0g, y0g, res, footr, rs, rt, legm, 2)
                 if next_on:
                     # the leg's next swing, one stride on at the commanded speed
                     # (horizon.HorizonModel._next_swing)
@@ -515,7 +515,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
                     h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx,
                                            cdy, g_l, p_l, g_d, p_d, hips, i, R, h_nom, hfe, l1,
-                                           l2, True, z, x0g, y0g, res, footr, rs, rt, legm, 4)
+                                           l2, True, zleg, x0g, y0g, res, footr, rs, rt, legm,
+                                           4)
                     e_next += h2 + d2
                     # the leg at that lift-off (horizon.HorizonModel._next_swing)
                     uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0],
@@ -525,7 +526,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     th = _theta(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 5])
                     e_next += l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0))
                     e_next += _dip(fx, fy, fz + footr, uu, rr, rho, ddz, th, hdx, hdy, p_l, l1,
-                                   z, x0g, y0g, res, rs, rt, legm)
+                                   zleg, x0g, y0g, res, rs, rt, legm)
                 e_reach += hmax
                 e_clear += dmax
                 vpk /= Tj
@@ -534,7 +535,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             else:
                 g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
             r_end, d_end = _stance(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
-                                   l2, dip_on, z, x0g, y0g, res, footr, rs, rt, legm)
+                                   l2, dip_on, zleg, x0g, y0g, res, footr, rs, rt, legm)
             e_reach += r_end
             if dip_on:
                 e_clear += d_end
@@ -596,7 +597,7 @@ def warm_problem(horizon: int = 6) -> KernelProblem:
         com=np.zeros(2), vel=np.zeros(2), cop=np.zeros(2), feet=feet, R=np.eye(2),
         offsets=np.ascontiguousarray(feet[:, :2]), xi_ref=np.full((H, 2), np.nan),
         fixed=np.full((H, 2), np.nan), anchors=np.full((H, 2), np.nan),
-        samples=np.array([0.0, 0.5, 1.0]), z=z, zfoot=z, cost=z,
+        samples=np.array([0.0, 0.5, 1.0]), z=z, zfoot=z, zleg=z, cost=z,
         grid=np.array([-1.0, -1.0, 0.3, 1.1, 1.1, np.nan, 0.0]),
         hips=np.zeros((4, 6)), params=params, weights=np.ones(len(TERMS)),
         flags=np.zeros(5, dtype=i64))
@@ -610,6 +611,6 @@ def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, 
     _objective(U, np.ascontiguousarray(excess, dtype=np.float64), kp.t_idx, kp.dp_idx,
                kp.df_idx, kp.cop0_idx, kp.swing, kp.edges, kp.support, kp.t_nom, kp.com,
                kp.vel, kp.cop, kp.feet, kp.R, kp.offsets, kp.xi_ref, kp.fixed, kp.anchors,
-               kp.samples, kp.z, kp.zfoot, kp.cost, kp.grid, kp.hips, kp.params, kp.weights,
-               kp.flags, out)
+               kp.samples, kp.z, kp.zfoot, kp.zleg, kp.cost, kp.grid, kp.hips, kp.params,
+               kp.weights, kp.flags, out)
     return out @ kp.weights, out
