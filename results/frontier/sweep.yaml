@@ -1,5 +1,5 @@
 name: frontier
-started: '2026-12-18T16:57:41+00:00'
+started: '2026-12-18T19:10:01+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -25,7 +25,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 661b20bfb67187f66cdf31c6acdbd54ea4a2bbdf
+  commit: 7bc54f7799f13b95e4137c82e9db1b8247a68b56
   dirty: false
 versions:
   python: 3.11.7
@@ -257,6 +257,7 @@ base_config:
     fall_height: 0.3
     fall_angle: 0.6
     friction: 0.7
+    terrain_geoms: true
   scoring:
     torque_tolerance_s: 0.02
     joint_range_tolerance: 0.01

@@ -1,5 +1,5 @@
 name: ablation_gap25
-started: '2026-12-18T16:45:56+00:00'
+started: '2026-12-18T18:47:27+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=gap
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 661b20bfb67187f66cdf31c6acdbd54ea4a2bbdf
+  commit: 7bc54f7799f13b95e4137c82e9db1b8247a68b56
   dirty: false
 versions:
   python: 3.11.7
@@ -258,6 +258,7 @@ base_config:
     fall_height: 0.3
     fall_angle: 0.6
     friction: 0.7
+    terrain_geoms: true
   scoring:
     torque_tolerance_s: 0.02
     joint_range_tolerance: 0.01
