@@ -1,5 +1,5 @@
-name: ps_acceptance
-started: '2026-12-18T13:43:26+00:00'
+name: acceptance
+started: '2026-12-18T19:27:59+00:00'
 overrides:
 - planner=coupled
 - terrain=paper_stones
@@ -20,7 +20,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
+  commit: 7bc54f7799f13b95e4137c82e9db1b8247a68b56
   dirty: false
 versions:
   python: 3.11.7
@@ -122,6 +122,7 @@ base_config:
     lateral_from_path: true
     foothold_search_step: 0.02
     swing_speed_max: 1.8
+    leg_clearance: 0.02
     pendulum_length:
     - 0.48
     - 0.64
@@ -142,6 +143,8 @@ base_config:
       region: 10000.0
       reach: 10000.0
       swing_speed: 10000.0
+      clearance: 10000.0
+      next_swing: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -194,6 +197,8 @@ base_config:
     apex_window:
     - 0.35
     - 0.65
+    swing_clearance: 0.03
+    swing_apex_extra: 0.15
     reflex_lift: 0.05
   errors:
     map:
@@ -247,6 +252,7 @@ base_config:
     fall_height: 0.3
     fall_angle: 0.6
     friction: 0.7
+    terrain_geoms: true
   scoring:
     torque_tolerance_s: 0.02
     joint_range_tolerance: 0.01

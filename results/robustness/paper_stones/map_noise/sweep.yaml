@@ -1,5 +1,5 @@
-name: ps_noise
-started: '2026-12-18T13:26:44+00:00'
+name: robustness_map_noise
+started: '2026-12-18T19:21:20+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
+  commit: 7bc54f7799f13b95e4137c82e9db1b8247a68b56
   dirty: false
 versions:
   python: 3.11.7
@@ -128,6 +128,7 @@ base_config:
     lateral_from_path: true
     foothold_search_step: 0.02
     swing_speed_max: 1.8
+    leg_clearance: 0.02
     pendulum_length:
     - 0.48
     - 0.64
@@ -148,6 +149,8 @@ base_config:
       region: 10000.0
       reach: 10000.0
       swing_speed: 10000.0
+      clearance: 10000.0
+      next_swing: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -200,6 +203,8 @@ base_config:
     apex_window:
     - 0.35
     - 0.65
+    swing_clearance: 0.03
+    swing_apex_extra: 0.15
     reflex_lift: 0.05
   errors:
     map:
@@ -253,6 +258,7 @@ base_config:
     fall_height: 0.3
     fall_angle: 0.6
     friction: 0.7
+    terrain_geoms: true
   scoring:
     torque_tolerance_s: 0.02
     joint_range_tolerance: 0.01
@@ -280,5 +286,3 @@ base_config:
       tolerance: 0.01
       edge_step: 0.05
 previous_runs: []
-zero_point: the 40 trials of ps_offset with errors.map.offset_xy=0 (no error model
-  on), copied here as errors.map.noise_std=0
