@@ -278,18 +278,23 @@ def test_the_leg_term_sees_a_riser_edge_that_crosses_the_shank_between_its_point
     vertically, so a graze of a sloped shank within the margin may pass) is > 0. With the
     shank's points at its thirds on the bare map, a hind foot 11 cm before a riser rested its
     shank on the edge while the term said 0 (a trial on terrain=step fell)."""
+    from omegaconf import OmegaConf
+
     from locoplan.planning.horizon import CCW
     from locoplan.planning.rollout import build
+    from locoplan.terrain import build_heightmap
 
     i = CCW.index(leg)
     hind = leg[1] == "h"
+    cfg = compose_config(["terrain=step", "terrain.height=0.1",
+                          f"terrain.direction={'up' if hind else 'down'}"])
+    robot, _hm, _cm, planner, _gait, _ = build(cfg)
+    model = planner.model
     seen = 0
     for d in np.arange(0.04, 0.30, 0.01):  # the riser's distance ahead of (hind) or behind the foot
         step_x = 0.6 + d if hind else 0.6 - d
-        cfg = compose_config(["terrain=step", "terrain.height=0.1", f"terrain.step_x={step_x}",
-                              f"terrain.direction={'up' if hind else 'down'}"])
-        robot, _hm, _cm, planner, _gait, _ = build(cfg)
-        model = planner.model
+        terrain = {**OmegaConf.to_container(cfg.terrain), "step_x": float(step_x)}
+        model.set_map(build_heightmap(terrain, np.random.default_rng(0)))
         z_foot = 0.0 if hind else -0.1
         foot = np.array([0.6, 0.32 if leg[0] == "l" else -0.32, z_foot])
         com = np.array([0.6 - model.hips_rel[i][0], 0.0])  # the hip over the foot
