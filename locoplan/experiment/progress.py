@@ -17,6 +17,11 @@ from locoplan.experiment.status import Status
 BAR_WIDTH = 24
 
 
+def _is_tty(stream: Any) -> bool:
+    """Whether stream is a terminal (a progress line is then redrawn in place)."""
+    return bool(getattr(stream, "isatty", lambda: False)())
+
+
 def _clock(seconds: float) -> str:
     s = round(max(0.0, seconds))
     h, rem = divmod(s, 3600)
@@ -45,7 +50,7 @@ class Progress:
 
     @property
     def tty(self) -> bool:
-        return bool(getattr(self.stream, "isatty", lambda: False)())
+        return _is_tty(self.stream)
 
     def update(self, record: Mapping[str, Any]) -> None:
         """Count one finished trial (its record) and redraw."""
@@ -127,7 +132,7 @@ class CheckProgress:
 
     @property
     def tty(self) -> bool:
-        return bool(getattr(self.stream, "isatty", lambda: False)())
+        return _is_tty(self.stream)
 
     def line(self) -> str:
         seeds = f" x {self.seeds} seeds" if self.seeds > 1 else ""

@@ -429,7 +429,6 @@ class HorizonModel:
                  energy_axes: tuple[float, float] = (1.0, 1.0),
                  swing: SwingShape | None = None,
                  leg_clearance: float = 0.0, attitude_follow: float = 0.0) -> None:
-        self.hm = heightmap
         self.energy_axes = np.array(energy_axes, float)
         self.half_region = np.array(region, float) / 2
         # Hips relative to the CoM (x, y) and to the ground under the CoM less the foot radius
@@ -451,8 +450,7 @@ class HorizonModel:
         self.radii = {"shank": float(robot.shank_radius), "thigh": float(robot.thigh_radius)}
         self.leg_margin = float(leg_clearance)  # [m] on top of the capsules' radii
         self.follow = float(attitude_follow)  # the trunk's pitch: this x the 4-foot plane's
-        self.foot_ground = heightmap.dilated(self.foot_radius)  # what a swing's foot meets
-        self.leg_ground = self._leg_ground(heightmap)  # what the leg points meet
+        self.set_map(heightmap)  # the map and what a swing's foot and the leg points meet
         self.gait = gait
         self.h_nom = float(robot.com_height)
         self.rule_code = {"paper": 0, "neutral": 1, "command": 2}[foothold_rule]
@@ -472,14 +470,12 @@ class HorizonModel:
         self._edges = np.array(edges)  # (n_phases, 4, 2)
 
     def set_map(self, heightmap) -> None:
-        """Roll out on this height map from now on."""
+        """Roll out on this height map from now on: the ground, what a swing's foot meets (the
+        map dilated by the foot's radius) and what the leg points meet (dilated by
+        :func:`leg_ground_radius`)."""
         self.hm = heightmap
         self.foot_ground = heightmap.dilated(self.foot_radius)
-        self.leg_ground = self._leg_ground(heightmap)
-
-    def _leg_ground(self, heightmap):
-        """The terrain the leg points meet: dilated by :func:`leg_ground_radius`."""
-        return heightmap.dilated(leg_ground_radius(self.shank, heightmap.resolution))
+        self.leg_ground = heightmap.dilated(leg_ground_radius(self.shank, heightmap.resolution))
 
     def _legs(self, foot: NDArray, com: NDArray, ground: NDArray, pitch: NDArray, i,
               R: NDArray) -> tuple[NDArray, NDArray, NDArray]:

@@ -46,6 +46,12 @@ MAXVAL = float(mujoco.mjMAXVAL)
 """mj_checkPos and mj_checkVel reset a state with a value beyond it (or NaN)."""
 
 
+def uses_terrain_geoms(sim_cfg) -> bool:
+    """``sim.terrain_geoms``; false when the key is absent (configs written before it existed
+    ran on the hfield; checks.check_run_config has checked it is a bool)."""
+    return bool(sim_cfg.get("terrain_geoms", False))
+
+
 def build_model(robot, heightmap, dt: float, friction: float = DEFAULT_FRICTION,
                 terrain_geoms: bool = False) -> mujoco.MjModel:
     """Compile the robot's MJCF with the heightmap as an hfield (or, ``terrain_geoms`` and the
@@ -67,9 +73,8 @@ class Simulation:
         self.robot = robot
         self.hm = heightmap
         mu = float(sim_cfg.friction if friction is None else friction)
-        # sim.terrain_geoms: absent from configs written before it (those ran on the hfield)
         self.m = build_model(robot, heightmap, float(sim_cfg.dt), mu,
-                             bool(sim_cfg.get("terrain_geoms", False)))
+                             uses_terrain_geoms(sim_cfg))
         self.d = mujoco.MjData(self.m)
         self._warn = np.zeros(len(WATCHED), dtype=int)
         # the state (qpos, qvel bytes) whose position and velocity stages d holds, or None

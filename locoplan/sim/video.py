@@ -223,7 +223,7 @@ def write_trial_video(
     from omegaconf import OmegaConf
 
     from locoplan.scenario import Scenario
-    from locoplan.sim.mujoco_sim import build_model
+    from locoplan.sim.mujoco_sim import build_model, uses_terrain_geoms
 
     trial_dir = Path(trial_dir)
     cfg_path, traj_path = trial_dir / "config.yaml", trial_dir / "trajectory.npz"
@@ -235,7 +235,7 @@ def write_trial_video(
     OmegaConf.set_struct(cfg, True)
     sc = Scenario(cfg)
     model = build_model(sc.robot, sc.heightmap, float(cfg.sim.dt),
-                        terrain_geoms=bool(cfg.sim.get("terrain_geoms", False)))
+                        terrain_geoms=uses_terrain_geoms(cfg.sim))
     with np.load(traj_path) as z:
         traj = {k: z[k] for k in z.files}
     if len(traj.get("time", ())) == 0:

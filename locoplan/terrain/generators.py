@@ -165,7 +165,7 @@ def step(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
         return profile_map(cfg, lambda x: _block(x, x0, x0 + length, h),
                            feature_end=x0 + length)
     sign = 1.0 if direction == "up" else -1.0
-    return profile_map(cfg, lambda x: _staircase(x, x0, sign * h, 1.0, 1), feature_end=x0)
+    return profile_map(cfg, lambda x: _block(x, x0, np.inf, sign * h), feature_end=x0)
 
 
 def hurdle(cfg: Mapping[str, Any], rng: np.random.Generator) -> HeightMap:
