@@ -100,3 +100,26 @@ def test_the_warm_problem_has_the_argument_types_of_every_replan(terrain):
         return [(f.name, typeof(getattr(kp, f.name))) for f in fields(kp)]
 
     assert types(real) == types(warm)
+
+
+@pytest.mark.slow
+def test_kernel_matches_numpy_on_a_noisy_map():
+    """A perceived map with 2 cm of noise (HeightMap.noise_std set, as errors.map makes it): the
+    swing's noise tolerance is in both the compiled objective and the numpy reference."""
+    from locoplan.terrain.heightmap import HeightMap
+
+    planner, pbs = _problems(["terrain=paper_stones"])
+    hm = planner.hm
+    noisy = HeightMap(hm.z + 0.02 * np.random.default_rng(5).standard_normal(hm.z.shape),
+                      hm.resolution, hm.origin, hm.start, hm.goal_x, hm.hole_below,
+                      "noisy", noise_std=0.02)
+    planner.set_map(noisy, planner.cm)
+    rng = np.random.default_rng(8)
+    for pb in pbs:
+        z0 = pb.layout.scale(pb.u0)
+        u, excess = pb.layout.unscale(z0 + rng.normal(0, 0.5, (24, len(z0))), pb.u0)
+        kp = planner.kernel_problem(pb)
+        assert kp.params[kernel._P_SWTOL] > 0
+        total_k, _ = kernel.objective(u, excess, kp)
+        total_n, _ = planner.evaluate(u, pb, excess)
+        np.testing.assert_allclose(total_k, total_n, rtol=1e-9, atol=1e-9)

@@ -317,3 +317,48 @@ def test_the_leg_term_sees_a_riser_edge_that_crosses_the_shank_between_its_point
             seen += 1
             assert float(dip[0]) > 0.0, (leg, step_x)
     assert seen >= 3  # the poses above do cut the edge
+
+
+def test_on_a_noisy_map_a_swing_ignores_the_noise_but_still_clears_a_hurdle():
+    """The truth is flat ground and then a 10 cm hurdle; the map the planner reads carries 2 cm
+    of per-cell noise (HeightMap.noise_std, as errors.map makes it). Across 200 seeded noise
+    draws, a flat swing read with the map's uncertainty keeps the nominal apex (step_height over
+    its ends: in the median draw exactly, in 95 % within 5 mm) where one read as exact rises by
+    the noise's highest cell (3 cm in the median draw); a swing over the hurdle still clears the
+    hurdle's true top in every draw."""
+    from locoplan.planning.horizon import SwingShape, swing_shape
+    from locoplan.terrain.heightmap import HeightMap
+
+    cfg = compose_config([])
+    robot = load_robot(cfg.robot)
+    res, sigma = 0.02, 0.02
+    xs = np.arange(0.0, 1.6, res)
+    truth = np.where((xs >= 1.0) & (xs < 1.06), 0.10, 0.0)[None, :].repeat(40, axis=0)
+    shape = SwingShape.from_config(cfg.controller, np.array([robot.knee_sign["lh"]] * 4),
+                                   robot.foot_radius)
+    assert shape.noise_sigmas > 0
+    s_def, step = shape.apex_s[0], float(cfg.gait.step_height)
+    rng = np.random.default_rng(3)
+    rise_known, rise_ignorant, over = [], [], []
+    for _ in range(200):
+        noisy = truth + sigma * rng.standard_normal(truth.shape)
+        known = HeightMap(noisy, res, origin=(0.0, -0.4), noise_std=sigma)
+        ignorant = HeightMap(noisy, res, origin=(0.0, -0.4))
+        lift = np.array([0.20, 0.0, float(known.height(0.20, 0.0))])
+        land = np.array([0.56, 0.0, float(known.height(0.56, 0.0))])
+        for hm, out in ((known, rise_known), (ignorant, rise_ignorant)):
+            apex, _ = swing_shape(lift, land, hm.dilated(robot.foot_radius).height, step, s_def,
+                                  shape, hm.noise_std)
+            out.append(float(apex) - max(lift[2], land[2]) - step)
+        lift2 = np.array([0.80, 0.0, float(known.height(0.80, 0.0))])
+        land2 = np.array([1.20, 0.0, float(known.height(1.20, 0.0))])
+        apex, s_apex = swing_shape(lift2, land2, known.dilated(robot.foot_radius).height, step,
+                                   s_def, shape, known.noise_std)
+        p = np.array([swing_reference(lift2, land2, float(apex), 0.45, t, float(s_apex))[0]
+                      for t in np.linspace(0.0, 0.45, 401)])
+        on = (p[:, 0] >= 1.0 - robot.foot_radius) & (p[:, 0] < 1.06 + robot.foot_radius)
+        over.append(float(p[on, 2].min()) - 0.10)  # the sole's height over the true hurdle top
+    assert np.median(rise_ignorant) > 0.03  # read as exact, the noise raises the swing
+    assert np.median(rise_known) == 0.0  # read with its uncertainty, it does not (mostly)
+    assert np.percentile(rise_known, 95) < 0.005
+    assert min(over) > 0.0  # the hurdle is still cleared in every draw

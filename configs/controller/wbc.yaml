@@ -51,4 +51,10 @@ swing_clearance: 0.03    # [m] a swing's sole passes this high over an obstacle 
                          #   edge at 12 cm with the late apex)
 swing_apex_extra: 0.15   # [m] ...by at most this much above step_height over the path's highest
                          #   ground (our choice)
+swing_noise_sigmas: 3.0  # on a map with a height uncertainty sigma (a perceived map, errors.map.noise_std),
+                         #   ground along a swing's path must rise this many sigmas above its ends
+                         #   before it raises the apex or counts as an obstacle (our choice: the
+                         #   highest of the ~50 cells a swing's path crosses on the foot-dilated map is
+                         #   ~2-3 sigma above the truth: at 2 cm of noise 0 raised the hind swings to
+                         #   15-17 cm and their HFE past its stop); an exact map (sigma 0): no effect
 reflex_lift: 0.05        # [m] step reflex: a foot hitting something mid-swing retries this much higher (our choice)

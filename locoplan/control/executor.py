@@ -155,7 +155,7 @@ class PhaseExecutor:
         land = np.array([p1[0], p1[1], p1[2] - self.r])
         apex, s_apex = swing_shape(lift, land, self.hm.dilated(self.r).height,
                                    self.gait.step_height, self.shape.apex_s[CCW.index(leg)],
-                                   self.shape)
+                                   self.shape, self.hm.noise_std)
         return float(apex) + self.r, float(s_apex)
 
     def step_reflex(self, t: float, centre: NDArray) -> None:

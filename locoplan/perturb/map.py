@@ -258,7 +258,7 @@ class PerceivedMap:
         out = inpaint(out, self.missing)
         self.heightmap = HeightMap(z=out, resolution=hm.resolution, origin=hm.origin,
                                    start=hm.start, goal_x=hm.goal_x, hole_below=hm.hole_below,
-                                   name=f"{hm.name} (perceived)")
+                                   name=f"{hm.name} (perceived)", noise_std=e.noise_std)
         self.costmap = CostMap(self.heightmap, self.costmap_cfg, self.foot_radius)
 
     def observe(self, com_xy: NDArray) -> bool:

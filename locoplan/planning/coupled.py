@@ -185,7 +185,7 @@ class CoupledPlanner:
         nan2 = np.full((H, 2), np.nan)
         g = self.gait
         v_des = R[:, 0] * g.velocity
-        params = np.zeros(36)
+        params = np.zeros(kernel.N_PARAMS)
         params[:16] = [model.h_nom, g.velocity, v_des[0], v_des[1], self.terrain_threshold,
                        self.terrain_gain, self.margin, self.pendulum[0], self.pendulum[1],
                        g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes,
@@ -203,6 +203,7 @@ class CoupledPlanner:
         params[31] = len(sw.options)
         params[32:32 + len(sw.options)] = sw.options
         params[35] = model.follow
+        params[36] = sw.noise_sigmas * hm.noise_std
         hole = np.nan if hm.hole_below is None else float(hm.hole_below)
         i64 = np.int64
         return kernel.KernelProblem(

@@ -213,13 +213,16 @@ class SwingShape:
     a swing may move to when the default cannot clear an obstacle (the window's ends and
     middle); clearance [m]: the foot's sole over an obstacle; extra [m]: the most the apex may
     rise above its default (step_height over the highest ground on the path); radius [m]: the
-    foot's (the path's ground is the terrain dilated by it)."""
+    foot's (the path's ground is the terrain dilated by it); noise_sigmas: on a map that carries
+    a height uncertainty sigma (HeightMap.noise_std), ground must rise this many sigmas above the
+    ends before it raises the apex (:func:`swing_shape`)."""
 
     apex_s: NDArray
     options: tuple[float, ...]
     clearance: float
     extra: float
     radius: float
+    noise_sigmas: float = 0.0
 
     @staticmethod
     def from_config(ccfg, knee_sign: NDArray, foot_radius: float) -> SwingShape:
@@ -228,15 +231,16 @@ class SwingShape:
                                                  window[1])
         return SwingShape(np.array([apex_time(sg, window) for sg in knee_sign]), options,
                           float(ccfg.swing_clearance), float(ccfg.swing_apex_extra),
-                          float(foot_radius))
+                          float(foot_radius), float(ccfg.swing_noise_sigmas))
 
 
 def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearance: float,
-                   near: NDArray) -> NDArray:
+                   near: NDArray, tol: float = 0.0) -> NDArray:
     """Lowest apex (...) [m] with which a swing of apex time sa keeps its sole clearance above
     every obstacle among the path's interior ground samples inner (..., S - 2) (-inf: none);
     near (...): the fraction of the step, from either end, that is the foot's own footprint
-    (not an obstacle: on a perceived map its noise would be)."""
+    (not an obstacle: on a perceived map its noise would be); tol [m]: ground must rise this much
+    more above the end (OBSTACLE_STEP + tol) to be an obstacle (the map's noise)."""
     si = SWING_SAMPLES[1:-1]
     first = si < sa
     q = np.where(first, _quintic_blend(np.minimum(si / sa, 1.0)),
@@ -247,11 +251,11 @@ def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearanc
                    (need - zref * q) / np.maximum(1.0 - q, 1e-9))
     b = _BLEND[1:-1]
     away = np.where(first, b >= near[..., None], 1.0 - b >= near[..., None])
-    return np.where((inner > zref + OBSTACLE_STEP) & away, req, -np.inf).max(axis=-1)
+    return np.where((inner > zref + (OBSTACLE_STEP + tol)) & away, req, -np.inf).max(axis=-1)
 
 
 def swing_shape(lift: NDArray, land: NDArray, height, step_height: float, s_default: float,
-                shape: SwingShape) -> tuple[NDArray, NDArray]:
+                shape: SwingShape, noise_std: float = 0.0) -> tuple[NDArray, NDArray]:
     """Apex height (...) [m] and apex time (...) of the executed swing between the contact points
     lift and land (..., 3) [m] over the ground height(x, y) a foot meets (the terrain dilated by the
     foot's radius, HeightMap.dilated): the apex step_height above the highest of the ends and the
@@ -260,19 +264,22 @@ def swing_shape(lift: NDArray, land: NDArray, height, step_height: float, s_defa
     diameter from either end) by shape.clearance, the apex time among shape.options that needs the
     lowest apex, and the apex raised to what it needs, by at most shape.extra. A foot just before a
     riser must be over its edge before it gets there: a late apex (a front leg's) reaches the edge
-    at half height."""
+    at half height. On a map with a height uncertainty noise_std [m] (HeightMap.noise_std) the
+    path's ground counts only where it rises shape.noise_sigmas x noise_std above the ends, in
+    both rules: the highest of a few dozen noisy cells along a path is noise, not an obstacle."""
+    tol = shape.noise_sigmas * noise_std
     d = land[..., :2] - lift[..., :2]
     xy = lift[..., None, :2] + d[..., None, :] * _BLEND[1:-1, None]
     inner = height(xy[..., 0], xy[..., 1])
     z0, z1 = lift[..., 2], land[..., 2]
-    apex0 = np.maximum(np.maximum(z0, z1), inner.max(axis=-1)) + step_height
+    apex0 = np.maximum(np.maximum(z0, z1), inner.max(axis=-1) - tol) + step_height
     # the foot's own footprint at either end (its diameter) is not an obstacle
     near = 2.0 * shape.radius / np.maximum(np.sqrt((d * d).sum(-1)), 1e-9)
-    req = _required_apex(inner, z0, z1, s_default, shape.clearance, near)
+    req = _required_apex(inner, z0, z1, s_default, shape.clearance, near, tol)
     best_s = np.full(np.shape(z0), float(s_default))
     best = req
     for sa in shape.options:
-        r = _required_apex(inner, z0, z1, sa, shape.clearance, near)
+        r = _required_apex(inner, z0, z1, sa, shape.clearance, near, tol)
         better = r < best - 1e-12
         best_s, best = np.where(better, sa, best_s), np.where(better, r, best)
     ok = req <= apex0
@@ -526,7 +533,7 @@ class HorizonModel:
         away = self.hm.is_hole(nxt[:, 0], nxt[:, 1]) | ~self.hm.contains(nxt[:, 0], nxt[:, 1])
         nxt[:, 2] = np.where(away, here[:, 2], self.hm.height(nxt[:, 0], nxt[:, 1]))
         apex, s_apex = swing_shape(here, nxt, self.foot_ground.height, self.gait.step_height,
-                                   self.apex_s[i], self.swing)
+                                   self.apex_s[i], self.swing, self.hm.noise_std)
         c_lift = com + lead_l[:, None] * heading
         c_land = c_lift + (vc * T)[:, None] * heading
         after = feet_end.copy()
@@ -647,7 +654,7 @@ class HorizonModel:
                     continue
                 apex, s_apex = swing_shape(feet[:, j, i], feet[:, j + 1, i],
                                            self.foot_ground.height, self.gait.step_height,
-                                           self.apex_s[i], self.swing)
+                                           self.apex_s[i], self.swing, self.hm.noise_std)
                 swing_speed[:, j] = swing_peak_speed(feet[:, j, i], feet[:, j + 1, i], T[:, j],
                                                      apex, s_apex)
                 # the swing leg's HFE and its dip into the terrain along its path

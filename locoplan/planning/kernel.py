@@ -72,6 +72,8 @@ _P_APEX = 21  # 4 entries: each leg's apex time (horizon.apex_time), CCW
 _P_FOOTR, _P_RSHANK, _P_RTHIGH, _P_LEGM = 25, 26, 27, 28
 _P_SWCLEAR, _P_SWEXTRA, _P_NOPT, _P_OPT = 29, 30, 31, 32  # horizon.SwingShape; 3 option slots
 _P_FOLLOW = 35  # controller.attitude_follow (horizon.stance_frame)
+_P_SWTOL = 36  # horizon.SwingShape.noise_sigmas x HeightMap.noise_std [m]
+N_PARAMS = 37
 OBSTACLE_STEP = 0.005  # [m] as horizon.OBSTACLE_STEP
 _NS = 17  # swing speed samples, as horizon.SWING_SAMPLES
 
@@ -245,9 +247,10 @@ def _blend(q):
 
 
 @njit(cache=True)
-def _required_apex(g, z0, z1, sa, clear, near):
+def _required_apex(g, z0, z1, sa, clear, near, tol):
     """horizon._required_apex for one swing: g (_NS,) the path's ground, ends unused; near the
-    fraction of the step that is the foot's own footprint at either end."""
+    fraction of the step that is the foot's own footprint at either end; tol [m] the map's noise
+    tolerance."""
     best = -math.inf
     for k in range(1, _NS - 1):
         si = k / (_NS - 1.0)
@@ -256,7 +259,7 @@ def _required_apex(g, z0, z1, sa, clear, near):
             q, zref, away = _blend(min(si / sa, 1.0)), z0, b >= near
         else:
             q, zref, away = _blend(min(max((si - sa) / (1.0 - sa), 0.0), 1.0)), z1, 1.0 - b >= near
-        if away and g[k] > zref + OBSTACLE_STEP:
+        if away and g[k] > zref + (OBSTACLE_STEP + tol):
             need = g[k] + clear
             if si < sa:
                 r = zref + (need - zref) / max(q, 1e-9)
@@ -277,16 +280,17 @@ def _swing_shape(lx, ly, z0, fx, fy, z1, zf, x0, y0, res, step_h, s_def, params,
         gk = _bilinear(zf, x0, y0, res, lx + dx * b, ly + dy * b)
         g[k] = gk
         gmax = max(gmax, gk)
-    apex0 = max(max(z0, z1), gmax) + step_h
+    tol = params[_P_SWTOL]
+    apex0 = max(max(z0, z1), gmax - tol) + step_h
     clear = params[_P_SWCLEAR]
     near = 2.0 * params[_P_FOOTR] / max(math.sqrt(dx * dx + dy * dy), 1e-9)
-    req = _required_apex(g, z0, z1, s_def, clear, near)
+    req = _required_apex(g, z0, z1, s_def, clear, near, tol)
     if req <= apex0:
         return apex0, s_def
     best, best_s = req, s_def
     for o in range(int(params[_P_NOPT])):
         sa = params[_P_OPT + o]
-        r = _required_apex(g, z0, z1, sa, clear, near)
+        r = _required_apex(g, z0, z1, sa, clear, near, tol)
         if r < best - 1e-12:
             best, best_s = r, sa
     return min(max(best, apex0), apex0 + params[_P_SWEXTRA]), best_s
@@ -585,7 +589,7 @@ def warm_problem(horizon: int = 6) -> KernelProblem:
     feet = np.array([[0.37, 0.32, 0.0], [-0.37, 0.32, 0.0], [-0.37, -0.32, 0.0],
                      [0.37, -0.32, 0.0]])
     edges = np.tile(np.array([[0, 1], [1, 2], [2, 3], [3, 0]], dtype=i64), (H, 1, 1))
-    params = np.zeros(36)
+    params = np.zeros(N_PARAMS)
     params[_P_HNOM], params[_P_PMIN], params[_P_PMAX], params[_P_NPH] = 0.55, 0.4, 0.7, H
     params[_P_THIGH] = params[_P_SHANK] = 0.35
     params[_P_APEX:_P_APEX + 4] = 0.5

@@ -62,6 +62,9 @@ class HeightMap:
         blocks: the exact ground as solid boxes (terrain/primitives.py), whose tops the grid
             samples; None (every image map, the ramp, any derived map): the grid is the ground.
             The simulator may collide with them instead of the grid (``sim.terrain_geoms``).
+        noise_std: [m] the per-cell height uncertainty (one standard deviation) the map carries,
+            as an elevation map carries a variance layer, here one value for the whole map: 0 for
+            an exact map; a perceived map (perturb/map.py) sets it to its noise model's sigma.
     """
 
     z: FloatArray
@@ -72,6 +75,7 @@ class HeightMap:
     hole_below: float | None = None
     name: str = "heightmap"
     blocks: tuple[Block, ...] | None = None
+    noise_std: float = 0.0
 
     def __post_init__(self) -> None:
         z = np.array(self.z, dtype=np.float64, copy=True)
@@ -83,12 +87,15 @@ class HeightMap:
                                " NaN or infinite cells")
         if not (np.isfinite(self.resolution) and self.resolution > 0):
             raise TerrainError(what, f"expected a positive resolution, got {self.resolution}")
+        if not (np.isfinite(self.noise_std) and self.noise_std >= 0):
+            raise TerrainError(what, f"expected a height uncertainty >= 0, got {self.noise_std}")
         z.flags.writeable = False
         object.__setattr__(self, "z", z)
         object.__setattr__(self, "resolution", float(self.resolution))
         object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
         object.__setattr__(self, "start", (float(self.start[0]), float(self.start[1])))
         object.__setattr__(self, "goal_x", float(self.goal_x))
+        object.__setattr__(self, "noise_std", float(self.noise_std))
         if self.hole_below is not None:
             object.__setattr__(self, "hole_below", float(self.hole_below))
         if self.blocks is not None:
@@ -156,7 +163,8 @@ class HeightMap:
                 z = np.asarray(cv2.dilate(np.ascontiguousarray(self.z), disk,
                                           borderType=cv2.BORDER_REPLICATE), dtype=np.float64)
                 cache[n] = HeightMap(z, self.resolution, self.origin, self.start, self.goal_x,
-                                     self.hole_below, f"{self.name} dilated {n}")
+                                     self.hole_below, f"{self.name} dilated {n}",
+                                     noise_std=self.noise_std)
         return cache[n]
 
     # ----------------------------------------------------------------------------- lookups
