@@ -362,3 +362,40 @@ def test_on_a_noisy_map_a_swing_ignores_the_noise_but_still_clears_a_hurdle():
     assert np.median(rise_known) == 0.0  # read with its uncertainty, it does not (mostly)
     assert np.percentile(rise_known, 95) < 0.005
     assert min(over) > 0.0  # the hurdle is still cleared in every draw
+
+
+def test_stance_reach_guard_lowers_the_trunk_just_enough_for_a_foot_left_below():
+    """A hind foot left 25 cm behind and 20 cm below its nominal place (a tread lower): the
+    executor lowers the trunk's height reference until that foot is controller.stance_reach
+    from its HFE joint, as MuJoCo puts the joint (the base posed at the lowered reference, HAA
+    at 0: the foot in the leg's plane), no lower; with every foot in its nominal place it lowers
+    nothing, and it rises back at most stance_rise_rate."""
+    from locoplan.control.executor import PhaseExecutor
+    from locoplan.experiment.trial import Scenario
+    from locoplan.planning.gait import gait_from_config
+
+    cfg = compose_config(["terrain=flat"])
+    robot = load_robot(cfg.robot)
+    feet = {leg: robot.nominal_feet[leg] + [0.0, 0.0, robot.base_height] for leg in robot.legs}
+    ex = PhaseExecutor(robot, Scenario(cfg).heightmap, gait_from_config(cfg.gait),
+                       cfg.controller, feet)
+    lim, rate = float(cfg.controller.stance_reach), float(cfg.controller.stance_rise_rate)
+    com, rot = np.array([0.0, 0.0, robot.com_height]), np.eye(3)
+    assert ex._stance_drop(0.0, com, rot, None) == 0.0 and ex.lowered == 0
+    hip = com + robot.hips["lh"] - robot.com_offset
+    ex.feet["lh"] = np.array([hip[0] - 0.25, hip[1], robot.foot_radius - 0.20])
+    drop = ex._stance_drop(0.0, com, rot, None)
+    assert 0.0 < drop < 0.2 and ex.lowered == 1
+    m = mujoco.MjModel.from_xml_path(str(robot.xml_path))
+    d = mujoco.MjData(m)
+    d.qpos[:] = m.qpos0
+    d.qpos[:3] = com - robot.com_offset - [0.0, 0.0, drop]
+    d.qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+    d.qpos[robot.leg_index["lh"].qpos] = [0.0, -0.75, 1.5]
+    mujoco.mj_kinematics(m, d)
+    hfe = d.xanchor[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "lh_hfe_joint")]
+    assert abs(np.linalg.norm(ex.feet["lh"] - hfe) - lim) < 1e-3
+    # the foot steps back to its place: the trunk rises back, at most rate x dt
+    ex.feet["lh"] = feet["lh"]
+    assert ex._stance_drop(0.1, com, rot, None) == pytest.approx(drop - rate * 0.1)
+    assert ex._stance_drop(10.0, com, rot, None) == 0.0

@@ -57,4 +57,11 @@ swing_noise_sigmas: 3.0  # on a map with a height uncertainty sigma (a perceived
                          #   highest of the ~50 cells a swing's path crosses on the foot-dilated map is
                          #   ~2-3 sigma above the truth: at 2 cm of noise 0 raised the hind swings to
                          #   15-17 cm and their HFE past its stop); an exact map (sigma 0): no effect
+stance_reach: 0.66       # [m] the trunk's height reference is lowered where it would stretch a foot on
+                         #   the ground further than this from its HFE joint (null: off; our choice:
+                         #   HyQ's knee stop, 0.35 rad, is 0.685 m; 0.66 m is KFE 0.63 rad; the
+                         #   planner's own bound, robot.leg_reach 0.63 m, is soft): a hind foot left
+                         #   on the ground below a flight of stairs, the trunk raised and pitched by
+                         #   the front feet two treads up, straightened its knee into the stop
+stance_rise_rate: 0.2    # [m/s] ...and rises back at most this fast (our choice)
 reflex_lift: 0.05        # [m] step reflex: a foot hitting something mid-swing retries this much higher (our choice)

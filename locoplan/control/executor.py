@@ -19,7 +19,7 @@ from locoplan.control.attitude import (
 from locoplan.control.swing import quintic, swing_reference
 from locoplan.control.wbc import Reference
 from locoplan.planning import support
-from locoplan.planning.horizon import CCW, SwingShape, hfe_angle, swing_shape
+from locoplan.planning.horizon import CCW, SwingShape, hfe_angle, leg_stretch, swing_shape
 from locoplan.planning.plan import Phase
 
 
@@ -75,6 +75,15 @@ class PhaseExecutor:
             leg: robot.hfe_limits[leg] + np.array([float(m), -float(m)]) for leg in robot.legs}
         self._hip_from_com = {leg: robot.hips[leg] - robot.com_offset for leg in robot.legs}
         self.guarded = 0  # control ticks the guard lowered the swing reference
+        # Stance reach guard: the trunk's height reference is lowered where it would stretch a
+        # foot on the ground further than this from its HFE joint (None: off); it rises back
+        # at most this fast [m/s] (a leg lifting off ends its constraint at once).
+        r = ccfg.stance_reach
+        self.stance_reach = None if r is None else float(r)
+        self.stance_rise = float(ccfg.stance_rise_rate)
+        self._drop: float = 0.0
+        self._drop_t: float | None = None
+        self.lowered = 0  # control ticks the guard lowered the trunk
         # Attitude: follow this fraction of the support plane's roll and pitch, with the
         # flywheel model's acceleration bound for the planner's stability margin.
         self.attitude_follow = float(ccfg.attitude_follow)
@@ -211,6 +220,39 @@ class PhaseExecutor:
         self.guarded += 1
         return q, np.array([v[0], v[1], min(float(v[2]), 0.0)])
 
+    def _stretch(self, leg: str, com: NDArray, rot: NDArray) -> float:
+        """HFE joint to foot centre [m] of a foot on the ground with the trunk at com, rot."""
+        r = self.robot
+        rel = rot.T @ (self.feet[leg] - (com + rot @ self._hip_from_com[leg]))
+        return float(leg_stretch(rel[:2], np.array(rel[2]), r.hfe_offset))
+
+    def _stance_drop(self, t: float, com: NDArray, rot: NDArray, swinging: str | None) -> float:
+        """How far [m] to lower the trunk's height reference at t so that no foot on the
+        ground lies further than ``controller.stance_reach`` from its HFE joint (bisection, to
+        ~0.1 mm, up to 0.2 m), rising back at most ``stance_rise_rate``: a foot left behind on a
+        lower tread, or a trunk raised and pitched by the feet on higher ones, would otherwise
+        straighten the knee into its stop. 0 where every leg is within reach."""
+        assert self.stance_reach is not None
+        legs = [leg for leg in self.robot.legs if leg != swinging]
+        lim = self.stance_reach
+        need = 0.0
+        if max(self._stretch(leg, com, rot) for leg in legs) > lim:
+            a, b = 0.0, 0.2
+            low = com.copy()
+            for _ in range(11):
+                low[2] = com[2] - 0.5 * (a + b)
+                if max(self._stretch(leg, low, rot) for leg in legs) > lim:
+                    a = 0.5 * (a + b)
+                else:
+                    b = 0.5 * (a + b)
+            need = b
+        if self._drop_t is not None and need < self._drop:
+            need = max(need, self._drop - self.stance_rise * max(t - self._drop_t, 0.0))
+        self._drop, self._drop_t = need, t
+        if need > 0:
+            self.lowered += 1
+        return need
+
     def touchdown(self, leg: str, centre: NDArray) -> None:
         """Record where a swing foot actually landed (its centre) [m]."""
         self.feet[leg] = np.asarray(centre, float).copy()
@@ -236,6 +278,10 @@ class PhaseExecutor:
         az = (self.z1 - self.z0) * ddb / max(ph.duration, 1e-3) ** 2
         (roll, pitch), rate, acc = self.attitude(t)
         rot = rotation(roll, pitch, self.yaw)
+        swinging = ph.swing_leg if self.touched_at is None else None
+        if self.stance_reach is not None:
+            drop = self._stance_drop(t, np.array([xy[0], xy[1], z]), rot, swinging)
+            z -= drop
         c, sn = np.cos(self.yaw), np.sin(self.yaw)
         omega = np.array([c * rate[0] - sn * rate[1], sn * rate[0] + c * rate[1], 0.0])
         omega_dot = np.array([c * acc[0] - sn * acc[1], sn * acc[0] + c * acc[1], 0.0])
@@ -243,7 +289,6 @@ class PhaseExecutor:
         normals: dict[str, NDArray] = {}
         pos = dict(self.feet)
         vel = {k: np.zeros(3) for k in self.feet}
-        swinging = ph.swing_leg if self.touched_at is None else None
         for leg in self.robot.legs:
             if leg == swinging:
                 continue

@@ -253,6 +253,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
         "step_reflexes": ex.reflexes,
         "hfe_guard_ticks": ex.guarded,  # control ticks the swing's HFE guard lowered the foot
+        "stance_guard_ticks": ex.lowered,  # control ticks the trunk was lowered to keep reach
         **footholds_in_holes(hm, plans),  # planned footholds on hole ground (a planning fault)
         **monitor.summary(),
         **seen.summary(),
