@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from locoplan.batch.status import Status
 from locoplan.config import compose_config
-from locoplan.experiment.status import Status
 from locoplan.planning import kernel
 from locoplan.planning.optimizer import minimize
 from locoplan.planning.rollout import build, edge_clearance, rollout_plans
@@ -124,7 +124,7 @@ def sweep_scaling(trials: int = 8, overrides: tuple[str, ...] = SWEEP_TRIAL,
     import shutil
     import tempfile
 
-    from locoplan.experiment import store
+    from locoplan.batch import store
     from locoplan.experiment.sweep import run_sweep
 
     out: dict[str, float] = {}

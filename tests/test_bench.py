@@ -42,7 +42,7 @@ def test_sweep_overhead_is_the_wall_time_less_the_trials_and_their_pictures(monk
     from types import SimpleNamespace
 
     from locoplan import bench
-    from locoplan.experiment import store
+    from locoplan.batch import store
 
     clock = SimpleNamespace(now=0.0)
     monkeypatch.setattr(bench, "time", SimpleNamespace(perf_counter=lambda: clock.now))

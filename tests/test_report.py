@@ -7,8 +7,9 @@ import math
 
 import pytest
 
-from locoplan.experiment import store
-from locoplan.experiment.report import summarize, trials_frame, wilson_interval, write_report
+from locoplan.batch import store
+from locoplan.batch.report import trials_frame, wilson_interval
+from locoplan.experiment.report import summarize, write_report
 
 
 def test_wilson_interval_matches_hand_computation():

@@ -1,5 +1,6 @@
-"""Reasons and statuses are one definition each (experiment/status.py) and, being StrEnums,
-reach every file as the plain strings the files always held."""
+"""Reasons and statuses are one definition each (a trial's reasons: experiment/status.py; an
+attempt's statuses: batch/status.py) and, being StrEnums, reach every file as the plain strings
+the files always held."""
 
 from __future__ import annotations
 
@@ -9,10 +10,11 @@ import json
 
 import yaml
 
-from locoplan.experiment import store
+from locoplan.batch import store
+from locoplan.batch.status import Status
 from locoplan.experiment.outcome import REASONS
 from locoplan.experiment.report import FAILURES
-from locoplan.experiment.status import TRIAL_REASONS, Reason, Status
+from locoplan.experiment.status import TRIAL_REASONS, Reason
 
 
 def test_members_are_their_strings_in_every_output():

@@ -12,7 +12,8 @@ import pytest
 import yaml
 from omegaconf import OmegaConf
 
-from locoplan.experiment import store
+from locoplan.batch import store
+from locoplan.experiment.sweep import TRIALS
 
 
 def test_atomic_write_replaces_whole_file_and_leaves_no_temporary(tmp_path):
@@ -61,12 +62,14 @@ def test_hash_follows_the_contents_of_the_terrain_file(tmp_path):
     cfg = OmegaConf.create({"seed": 0, "terrain": {"name": "image", "path": str(f)}})
     without = hashlib.sha1((yaml.safe_dump(OmegaConf.to_container(cfg), sort_keys=True)
                             + "\nseed=0\n").encode()).hexdigest()[:12]
-    first = store.config_hash(cfg, 0)
+    keys = TRIALS.file_keys  # locoplan's trial: terrain.path
+    assert store.config_hash(cfg, 0) == without  # a file the trial does not name as one
+    first = store.config_hash(cfg, 0, file_keys=keys)
     assert first != without  # the file's digest is part of it
     np.save(f, np.ones((3, 3)))  # same path, other heights
-    assert store.config_hash(cfg, 0) != first
+    assert store.config_hash(cfg, 0, file_keys=keys) != first
     np.save(f, np.zeros((3, 3)))
-    assert store.config_hash(cfg, 0) == first
+    assert store.config_hash(cfg, 0, file_keys=keys) == first
 
 
 def test_table_puts_swept_keys_first_and_expands_the_point():

@@ -19,9 +19,9 @@ import yaml
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sweep_trials as st
 
+from locoplan.batch.grid import expand_grid, merge_overrides
+from locoplan.batch.store import SweepError
 from locoplan.errors import ConfigError
-from locoplan.experiment.grid import expand_grid, merge_overrides
-from locoplan.experiment.store import SweepError
 from locoplan.experiment.sweep import run_sweep
 
 GRID = ["planner=coupled,decoupled", "terrain=gap", "terrain.width=0.1,0.2"]
@@ -157,7 +157,7 @@ def test_progress_counts_resumed_trials_successes_and_failures():
     import io
     import time
 
-    from locoplan.experiment.progress import Progress
+    from locoplan.batch.progress import Progress
 
     buf = io.StringIO()
     bar = Progress(total=10, resumed=2, resumed_successes=1, stream=buf, label="p")
@@ -175,7 +175,7 @@ def test_progress_counts_resumed_trials_successes_and_failures():
 def test_the_checks_count_is_erased_on_a_terminal_and_silent_for_a_small_grid():
     import io
 
-    from locoplan.experiment.progress import MIN_CHECK_POINTS, CheckProgress
+    from locoplan.batch.progress import MIN_CHECK_POINTS, CheckProgress
 
     class Tty(io.StringIO):
         def isatty(self):

@@ -10,10 +10,11 @@ import pytest
 from omegaconf import OmegaConf
 
 from locoplan import config
+from locoplan.batch.grid import expand_grid
+from locoplan.batch.sweep import plan_trials
 from locoplan.config import ComposeCache, compose_config, to_yaml
 from locoplan.errors import LocoplanError
-from locoplan.experiment.grid import expand_grid
-from locoplan.experiment.sweep import plan_trials
+from locoplan.experiment.sweep import TRIALS
 from locoplan.experiment.trial import Scenario, validate_config
 
 OVERRIDES = [
@@ -73,11 +74,11 @@ def test_a_grid_plans_the_same_trials_with_and_without_the_caches(validate, monk
                         "sim.max_time=2"])
     with monkeypatch.context() as m:  # every composition Hydra's, no cache, no shared parts
         m.setattr(config, "_apply_values", lambda base, value_ov: None)
-        fresh = plan_trials(grid, 3, compose=compose_config, validate=None)
-    cached = plan_trials(grid, 3, validate=validate)
+        fresh = plan_trials(grid, 3, compose=compose_config, validate=None, trials=TRIALS)
+    cached = plan_trials(grid, 3, validate=validate, trials=TRIALS)
     assert len(fresh) == 12
-    assert [(t.trial_id, t.dirname, t.config_yaml, t.point, t.planner) for t in cached] == [
-        (t.trial_id, t.dirname, t.config_yaml, t.point, t.planner) for t in fresh]
+    assert [(t.trial_id, t.dirname, t.config_yaml, t.point, t.labels) for t in cached] == [
+        (t.trial_id, t.dirname, t.config_yaml, t.point, t.labels) for t in fresh]
 
 
 @pytest.mark.slow

@@ -10,7 +10,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sweep_trials as st
 
-from locoplan.experiment.grid import load_preset
+from locoplan.batch.grid import load_preset
 
 
 @pytest.fixture
@@ -126,8 +126,8 @@ def test_presets_describe_the_two_sweeps_of_the_issue():
 def test_a_second_writer_of_a_running_sweep_is_refused(configs, tmp_path):
     """--resume on a folder another sweep is writing right now: refused in one line (it had run
     every trial twice into the same folders); the lock goes with its holder."""
-    from locoplan.experiment import store
-    from locoplan.experiment.store import SweepError
+    from locoplan.batch import store
+    from locoplan.batch.store import SweepError
     from locoplan.experiment.sweep import run_sweep
 
     out = tmp_path / "busy"
@@ -151,7 +151,8 @@ def test_a_sweep_yaml_that_is_not_yaml_is_one_line(configs, cli, tmp_path):
 
 def test_the_longest_timeout_a_worker_can_wait(configs, tmp_path):
     """MAX_TIMEOUT_S is the longest join a worker takes: a trial runs under it."""
-    from locoplan.experiment.sweep import MAX_TIMEOUT_S, run_sweep
+    from locoplan.batch.sweep import MAX_TIMEOUT_S
+    from locoplan.experiment.sweep import run_sweep
 
     s = run_sweep([], "t", 1, out_dir=tmp_path / "t", timeout_s=float(MAX_TIMEOUT_S),
                   trial_fn=st.fn("fake"))

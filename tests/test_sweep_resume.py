@@ -16,7 +16,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sweep_trials as st
 
-from locoplan.experiment.store import SweepError
+from locoplan.batch.store import SweepError
 from locoplan.experiment.sweep import run_sweep
 
 GRID = ["planner=coupled,decoupled", "terrain=gap", "terrain.width=0.1,0.2"]
@@ -203,3 +203,4 @@ def test_a_worker_terminated_with_the_sweep_is_left_for_resume(configs, tmp_path
     assert len(list(out.glob("*/config.yaml"))) == 1
     s = run_sweep([], "t", 1, out_dir=out, resume=True, trial_fn=st.fn("fake"))
     assert (s.resumed, s.ran, s.ok) == (0, 1, True)
+

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from locoplan.batch.store import atomic_write_text, to_json
 from locoplan.experiment.pictures import PICTURES
-from locoplan.experiment.store import atomic_write_text, to_json
 
 
 def plan_record(plans) -> dict:

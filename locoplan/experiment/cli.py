@@ -16,9 +16,10 @@ from typing import Annotated
 
 import typer
 
+from locoplan.batch.executors import KEEP
+from locoplan.batch.sweep import DEFAULT_TIMEOUT_S, NAME_PATTERN, SweepSummary
 from locoplan.errors import LocoplanError, interrupt_exit_code
-from locoplan.experiment.executors import DEFAULT_TRIAL_FN, KEEP
-from locoplan.experiment.sweep import DEFAULT_TIMEOUT_S, NAME_PATTERN, SweepSummary
+from locoplan.experiment.sweep import DEFAULT_TRIAL_FN
 
 MAX_LISTED = 20
 
@@ -106,8 +107,8 @@ def sweep(
              "unsuccessful trials', every trial's, or none")] = Keep.failures,
 ) -> None:
     """Run a grid of trials over seeds, each in its own process; resumable."""
-    from locoplan.experiment.grid import load_preset, merge_overrides
-    from locoplan.experiment.store import SweepError
+    from locoplan.batch.grid import load_preset, merge_overrides
+    from locoplan.batch.store import SweepError
     from locoplan.experiment.sweep import run_sweep
 
     ovs = list(overrides or [])

@@ -1,4 +1,5 @@
-"""Turn a sweep's trials into report.csv, report.md and PNG plots.
+"""Turn a sweep of locoplan's trials into report.csv, report.md and PNG plots (the records read
+and the generic parts of the report by locoplan/batch/report.py).
 
 One row per grid point (every swept key except ``seed`` and ``planner``) and planner: trials,
 success rate with its 95 % Wilson score interval, speed over the successful trials, counts per
@@ -10,18 +11,26 @@ from __future__ import annotations
 
 import math
 import re
-import sys
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
-from locoplan.experiment import store
-from locoplan.experiment.status import TRIAL_REASONS, WALL_TIMEOUT, Reason, Status
-from locoplan.experiment.store import SweepError
-from locoplan.outdir import check_out_dir, make_dirs, write_figure
+from locoplan.batch import store
+from locoplan.batch.report import (
+    head_lines,
+    is_numeric,
+    md_table,
+    median,
+    outcome,
+    read_sweep,
+    unclean_lines,
+    wilson_interval,
+)
+from locoplan.batch.status import WALL_TIMEOUT, Status
+from locoplan.experiment.status import TRIAL_REASONS, Reason
+from locoplan.outdir import write_figure
 
-Z95 = 1.959963984540054  # two-sided 95 % standard normal quantile
 # Every unsuccessful outcome gets its column, seen or not: the trial's own reasons (all of
 # TRIAL_REASONS but reached_goal, in its order), then the sweep's statuses.
 FAILURES = (*(r for r in TRIAL_REASONS if r != Reason.REACHED_GOAL), Reason.ERROR,
@@ -56,48 +65,11 @@ def sweep_terrains(meta: dict, df) -> set[str]:
     return {str(name)} if name else set()
 
 
-def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion: (low, high) in [0, 1]; NaNs for 0 trials."""
-    if trials <= 0:
-        return math.nan, math.nan
-    p = successes / trials
-    denom = 1.0 + z * z / trials
-    centre = (p + z * z / (2 * trials)) / denom
-    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
-def trials_frame(sweep_dir: Path, damaged: list[tuple[Path, str]] | None = None
-                 ) -> tuple[pd.DataFrame, list[str]]:
-    """All finished trials of a sweep (one row each, as in trials.csv) and the swept keys; a
-    damaged trial.json is not counted and, with ``damaged`` given, listed there."""
-    records = store.load_records(sweep_dir, damaged)
-    if not records:
-        raise SweepError(str(sweep_dir), "holds no finished trials (no */trial.json)")
-    swept = list((store.read_sweep_yaml(sweep_dir).get("grid") or {}).get("swept") or {})
-    columns, rows = store.table_rows(records, swept)
-    df = pd.DataFrame(rows, columns=columns)
-    keys = columns[: columns.index("seed")]
-    return df, keys
-
-
-def _outcome(row: pd.Series) -> str:
-    status = row.get("status", Status.OK)
-    if status == Status.OK or pd.isna(status):
-        return str(row.get("reason"))
-    return WALL_TIMEOUT if status == Status.TIMEOUT else str(status)
-
-
-def _median(s: pd.Series) -> float:
-    s = pd.to_numeric(s, errors="coerce").dropna()
-    return float(s.median()) if len(s) else math.nan
-
-
 def summarize(df: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
     """One row per grid point and planner (see the module docstring for the columns)."""
     df = df.copy()
     df["planner"] = df["planner"].fillna("-") if "planner" in df else "-"
-    df["_outcome"] = df.apply(_outcome, axis=1)
+    df["_outcome"] = df.apply(outcome, axis=1)
     df["_success"] = df["success"].map(lambda v: v is True or v == "True" or v == 1)
     by = [*grid_keys, "planner"]
     seen = [o for o in df.loc[~df["_success"], "_outcome"].unique() if o not in FAILURES]
@@ -118,7 +90,7 @@ def summarize(df: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
         fails = g.loc[~g["_success"], "_outcome"].value_counts()
         row |= {f"n_{o}": int(fails.get(o, 0)) for o in (*FAILURES, *seen)}
         for col in ("planning_ms_p50", "planning_ms_p95", "real_time_factor"):
-            row[col] = _median(ok[col]) if col in ok else math.nan
+            row[col] = median(ok[col]) if col in ok else math.nan
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -153,11 +125,6 @@ def compare(summary: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
     return out
 
 
-def _numeric(df: pd.DataFrame, key: str) -> bool:
-    vals = df[key].dropna()
-    return len(vals) > 0 and pd.to_numeric(vals, errors="coerce").notna().all()
-
-
 def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
     """PNGs of success rate (with Wilson interval) and speed against each numeric swept key,
     one line per planner (and per value of the other swept keys); bars when none is numeric."""
@@ -167,7 +134,7 @@ def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     paths = []
-    numeric: list[str | None] = [k for k in grid_keys if _numeric(summary, k)]
+    numeric: list[str | None] = [k for k in grid_keys if is_numeric(summary, k)]
     for key in numeric or [None]:
         fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(10, 4))
         others = [k for k in grid_keys if k != key]
@@ -216,56 +183,22 @@ def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
     return paths
 
 
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return "-" if math.isnan(v) else f"{v:.3g}"
-    return str(v)
-
-
-def md_table(df: pd.DataFrame) -> str:
-    """A GitHub-flavoured markdown table of ``df`` (floats to 3 significant digits)."""
-    head = "| " + " | ".join(map(str, df.columns)) + " |"
-    rule = "|" + "|".join("---" for _ in df.columns) + "|"
-    body = ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
-    return "\n".join([head, rule, *body])
-
-
 def write_report(sweep_dir: Path, out: Path | None = None) -> Path:
     """Write report.csv, report.md and plot_*.png for the sweep in ``sweep_dir``; returns
     report.md's path. Raises SweepError when the folder holds no finished trial."""
-    sweep_dir = Path(sweep_dir)
-    if not sweep_dir.is_dir():
-        raise SweepError(str(sweep_dir), "no such sweep folder")
-    what = f"--out '{out}'" if out is not None else str(sweep_dir)
-    out = Path(out) if out is not None else sweep_dir
-    check_out_dir(out, what)
-    damaged: list[tuple[Path, str]] = []
-    df, keys = trials_frame(sweep_dir, damaged)
-    for path, why in damaged:  # never a silent undercount
-        print(f"warning: {path}: {why}; not counted", file=sys.stderr)
-    make_dirs(out, what)
-    grid_keys = [k for k in keys if k != "planner"]
+    t = read_sweep(sweep_dir, out)
+    df, out = t.df, t.out
+    grid_keys = [k for k in t.keys if k != "planner"]
     summary = summarize(df, grid_keys)
     store.atomic_write_text(out / "report.csv", summary.to_csv(index=False))
     comp = compare(summary, grid_keys)
     plots = plot(summary, grid_keys, out)
-    meta = store.read_sweep_yaml(sweep_dir)
-    git = meta.get("git") or {}
-    status = df["status"].value_counts().to_dict() if "status" in df else {}
-    overrides = " ".join(meta.get("overrides", [])) or "-"
-    dirty = " (dirty)" if git.get("dirty") else ""
-    counts = ", ".join(f"{v} {k}" for k, v in status.items())
-    lines = [f"# Sweep report: {meta.get('name', sweep_dir.name)}", "",
-             f"- overrides: `{overrides}`, seeds 0..{int(meta.get('seeds', 1)) - 1}",
-             f"- commit: `{git.get('commit')}`{dirty}; started {meta.get('started', '-')}",
-             f"- trials: {len(df)} ({counts})"
-             + (f"; {len(damaged)} damaged trial.json not counted: "
-                + ", ".join(f"`{p.parent.name}`" for p, _ in damaged) if damaged else ""), "",
+    lines = [*head_lines(t),
              "## Results per grid point and planner", "",
              ("Success rate over all trials (error, crashed and timeout count as failures); "
               "speed over successful trials."), "", md_table(summary), ""]
     if not comp.empty:
-        paper = paper_line(sweep_terrains(meta, df))
+        paper = paper_line(sweep_terrains(t.meta, df))
         c, d = comp.attrs["pair"]
         names = "" if (c, d) == ("coupled", "decoupled") else f" (coupled: `{c}`, decoupled: `{d}`)"
         lines += ["## Coupled versus decoupled", "",
@@ -275,11 +208,7 @@ def write_report(sweep_dir: Path, out: Path | None = None) -> Path:
                   md_table(comp), ""]
         if paper:
             lines += [paper, ""]
-    bad = df[df["status"] != Status.OK] if "status" in df else df.iloc[:0]
-    if len(bad):
-        lines += ["## Trials that did not finish cleanly", ""]
-        lines += [f"- `{r.trial_id}` {r.status}: {r.error}" for r in bad.head(50).itertuples()]
-        lines.append("")
+    lines += unclean_lines(df)
     lines += ["## Plots", "", *(f"![{p.stem}]({p.name})" for p in plots), ""]
     path = out / "report.md"
     store.atomic_write_text(path, "\n".join(lines))

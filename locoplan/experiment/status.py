@@ -1,14 +1,17 @@
-"""How a trial ended (:class:`Reason`) and how a sweep's attempt at it ended (:class:`Status`):
-the one definition of the strings trial.json, trials.csv, report.csv and report.md carry.
+"""How a trial ended (:class:`Reason`): the one definition of the strings trial.json,
+trials.csv, report.csv and report.md carry in ``reason``. How a sweep's attempt at a trial
+ended is the batch engine's (:class:`locoplan.batch.status.Status`).
 
-Both are :class:`enum.StrEnum`: a member is the string itself (``Reason.FELL == "fell"``,
-``str``, f-strings, JSON and CSV all give ``"fell"``), so records read back from disk (plain
-strings) compare equal to the members and every file keeps its bytes.
+A :class:`enum.StrEnum`: a member is the string itself (``Reason.FELL == "fell"``, ``str``,
+f-strings, JSON and CSV all give ``"fell"``), so records read back from disk (plain strings)
+compare equal to the members and every file keeps its bytes.
 """
 
 from __future__ import annotations
 
 from enum import StrEnum
+
+from locoplan.batch.status import Status
 
 
 class Reason(StrEnum):
@@ -31,16 +34,6 @@ TRIAL_REASONS = (Reason.REACHED_GOAL, Reason.FELL, Reason.STEPPED_IN_GAP, Reason
 """The reasons a trial itself ends with (a trial.json's ``reason``), in the report's order."""
 
 
-class Status(StrEnum):
-    """A sweep record's ``status`` (experiment/executors.py's table)."""
-
-    OK = "ok"  # the trial function returned a record (its own reason)
-    ERROR = "error"  # the trial function raised
-    CRASHED = "crashed"  # the worker died by a signal or exited without a result
-    TIMEOUT = "timeout"  # the worker ran past --timeout and was killed
-    INTERRUPTED = "interrupted"  # stopped with the sweep (Ctrl-C, SIGTERM): not recorded
-
-
-WALL_TIMEOUT = "wall_timeout"
-"""The report's outcome of a record with status timeout (killed past ``--timeout``), told apart
-from a trial's own ``timeout`` reason (sim.max_time)."""
+# the engine's own records (no trial result) carry their status as their reason
+assert (Reason.ERROR, Reason.CRASHED, Reason.TIMEOUT) == (Status.ERROR, Status.CRASHED,
+                                                          Status.TIMEOUT)

@@ -3,8 +3,9 @@
 Every attempt of every trial is its own process (:func:`run_isolated`), on both backends, so
 that a trial that raises, segfaults, is killed by a signal or hangs past its timeout costs that
 trial only. The processes are forked from a server (multiprocessing's ``forkserver``, one per
-sweep process or Ray worker) that has already imported locoplan, MuJoCo, cma and the compiled
-planner kernels: a trial starts in milliseconds, not the seconds those imports take. When the
+sweep process or Ray worker) that has already imported what the trials preload (for
+locoplan's trial: MuJoCo, cma and the compiled planner kernels, see experiment/sweep.py): a
+trial starts in milliseconds, not the seconds those imports take. When the
 sweep dies the server exits and the kernel kills its trials (PR_SET_PDEATHSIG). The worker
 writes its result to a file; the parent classifies the outcome:
 
@@ -41,10 +42,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from locoplan.experiment.status import Reason, Status
-from locoplan.experiment.store import ATTEMPT_PREFIX, SweepError, atomic_write_text, jsonable
+from locoplan.batch.status import Status
+from locoplan.batch.store import ATTEMPT_PREFIX, SweepError, atomic_write_text, jsonable
 
-DEFAULT_TRIAL_FN = "locoplan.experiment.trial:run_trial"
 RETRIED = (Status.ERROR, Status.CRASHED)
 # A worker killed by one of these was interrupted with the sweep (Ctrl-C, kill of the process
 # group): its trial is not finished and is not recorded, so that --resume runs it.
@@ -52,41 +52,33 @@ INTERRUPTS = ("SIGINT", "SIGTERM", "SIGHUP")
 LOG_TAIL_BYTES = 64_000
 TRACEBACK_LINES = 15
 KEEP = ("failures", "all", "none")
-"""``sweep --keep``: the trials whose plan and pictures are kept (failures: unsuccessful ones)."""
-PRELOAD = ("locoplan.experiment.trial", "locoplan.experiment.warm", "locoplan.cli")
-"""Modules the fork server imports once for all trials (warm: the planner's modules and the
-compiled kernel loaded; locoplan.cli: what the ``locoplan`` script imports, which
-multiprocessing reruns in every worker of a sweep started from it, as ``__mp_main__``, about
-40 ms of CPU each)."""
-PRELOAD_PICTURES = ("matplotlib.figure", "matplotlib.backends.backend_agg")
-"""Preloaded too when a sweep keeps pictures (``--keep`` failures or all): matplotlib, about
-0.4 s of CPU to import, once instead of in every kept trial."""
+"""``sweep --keep``: the trials whose kept files (``fn.keep``) are written (failures:
+unsuccessful ones)."""
 _FORK = None
 
 
-def _fork_context(pictures: bool = True):
+def _fork_context(preload: Sequence[str] = ()):
     """The multiprocessing context whose processes fork from the preloaded server; its preload
-    is fixed by the first call (``pictures``: with :data:`PRELOAD_PICTURES`)."""
+    (the modules the server imports once for all trials) is fixed by the first call."""
     global _FORK
     if _FORK is None:
         import multiprocessing as mp
 
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload([*PRELOAD, *(PRELOAD_PICTURES if pictures else ())])
+        ctx.set_forkserver_preload(list(preload))
         _FORK = ctx
     return _FORK
 
 
-def start_fork_server(keep: str = "failures") -> None:
-    """Start the fork server now (it imports PRELOAD, a few seconds, in its own process) rather
-    than at the first trial: a sweep calls it before composing and validating its grid, which
-    then overlaps those imports. ``keep``: the sweep's ``--keep``; with ``none`` no trial draws
-    a picture and matplotlib is not preloaded (the server's preload is the first sweep's; a
-    later sweep of this process that keeps pictures imports matplotlib in each kept trial).
+def start_fork_server(preload: Sequence[str] = ()) -> None:
+    """Start the fork server now (it imports ``preload``, for a robot's trial a few seconds, in
+    its own process) rather than at the first trial: a sweep calls it before composing and
+    validating its grid, which then overlaps those imports. The server's preload is the first
+    sweep's: a later sweep of this process whose trials want more imports them in each trial.
     Idempotent; the server exits with this process."""
     from multiprocessing import forkserver
 
-    _fork_context(pictures=keep != "none")
+    _fork_context(preload)
     forkserver.ensure_running()
 
 
@@ -127,11 +119,12 @@ class TrialTask:
     trial_id: str
     config_yaml: str
     out_dir: str
-    trial_fn: str = DEFAULT_TRIAL_FN
+    trial_fn: str
     timeout_s: float | None = None
     retries: int = 0
     sys_path: tuple[str, ...] = ()
     keep: str = "none"  # one of KEEP
+    preload: tuple[str, ...] = ()  # the fork server's preload, where it is not started yet (Ray)
 
 
 @dataclass
@@ -152,13 +145,14 @@ class LiveProcesses:
     lock: threading.Lock = field(default_factory=threading.Lock)
     stopped: bool = False
 
-    def start(self, target: Callable[..., None], *args: Any) -> Any:
-        """Start a forked worker running target(*args) (a multiprocessing Process), or return
-        None once :meth:`kill_all` has been called."""
+    def start(self, preload: Sequence[str], target: Callable[..., None], *args: Any) -> Any:
+        """Start a worker forked from the server (started with ``preload`` if it is not running
+        yet) running target(*args) (a multiprocessing Process), or return None once
+        :meth:`kill_all` has been called."""
         with self.lock:
             if self.stopped:
                 return None
-            p = _fork_context().Process(target=target, args=args, daemon=False)
+            p = _fork_context(preload).Process(target=target, args=args, daemon=False)
             p.start()
             self.procs.add(p)
             return p
@@ -286,19 +280,19 @@ def _classify(rc: int, timed_out: bool, result: dict | None, log: str,
     fatal = [ln for ln in lines[:-TRACEBACK_LINES] if ln.startswith("Fatal Python error")]
     log_tail = "\n".join(fatal[-1:] + lines[-TRACEBACK_LINES:])
     if timed_out:
-        return {"status": Status.TIMEOUT, "success": False, "reason": Reason.TIMEOUT,
+        return {"status": Status.TIMEOUT, "success": False, "reason": Status.TIMEOUT,
                 "error": f"killed after {timeout_s:g} s (--timeout)"}
     if rc == 0 and result and result.get("status") == Status.OK:
         return {**result["result"], "status": Status.OK}
     if rc == 0 and result and result.get("status") == Status.ERROR:
-        return {"status": Status.ERROR, "success": False, "reason": Reason.ERROR,
+        return {"status": Status.ERROR, "success": False, "reason": Status.ERROR,
                 "error": result.get("error", ""), "traceback": result.get("traceback", "")}
     if rc < 0:
         name = signal.Signals(-rc).name if -rc in signal.valid_signals() else str(-rc)
-        return {"status": Status.CRASHED, "success": False, "reason": Reason.CRASHED,
+        return {"status": Status.CRASHED, "success": False, "reason": Status.CRASHED,
                 "signal": name, "exit_code": rc, "error": f"worker died by signal {name}",
                 "traceback": log_tail}
-    return {"status": Status.CRASHED, "success": False, "reason": Reason.CRASHED, "signal": None,
+    return {"status": Status.CRASHED, "success": False, "reason": Status.CRASHED, "signal": None,
             "exit_code": rc, "error": f"worker exited with code {rc} without a result",
             "traceback": log_tail}
 
@@ -325,7 +319,7 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
         t0 = time.monotonic()
         timed_out = False
         live = live if live is not None else LiveProcesses()
-        proc = live.start(_forked_worker, spec, str(tmp / "log.txt"),
+        proc = live.start(task.preload, _forked_worker, spec, str(tmp / "log.txt"),
                           dict(os.environ), os.getcwd())
         if proc is None:
             return Outcome(task.trial_id, {"status": Status.INTERRUPTED})
@@ -424,7 +418,7 @@ def iter_ray(tasks: Sequence[TrialTask], jobs: int | None,
             except Exception as exc:  # noqa: BLE001 -- a lost task or node is a crashed trial
                 msg = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
                 out = Outcome(t.trial_id, {"status": Status.CRASHED, "success": False,
-                                           "reason": Reason.CRASHED, "signal": None, "error": msg,
+                                           "reason": Status.CRASHED, "signal": None, "error": msg,
                                            "attempts": 1})
             yield out
     finally:

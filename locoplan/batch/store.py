@@ -9,8 +9,9 @@ Layout of a sweep directory::
     <tag>-<hash>/log.txt       the tail of the worker's stdout and stderr
 
 ``<hash>`` is the first 12 hex digits of the SHA-1 of the resolved config (YAML, sorted keys), the
-seed and the SHA-256 of the terrain file the config names, if any; ``<tag>`` is a short readable
-label from the swept values. Lookup is by ``<hash>`` only.
+seed and the SHA-256 of each input file the config names (the trial's ``file_keys``, e.g. a
+terrain image), if any; ``<tag>`` is a short readable label from the swept values. Lookup is by
+``<hash>`` only.
 """
 
 from __future__ import annotations
@@ -45,28 +46,27 @@ class SweepError(LocoplanError):
     """A sweep directory or option that cannot be used (exit code 2)."""
 
 
-FILE_KEYS = ("terrain.path",)
-"""Config keys naming an input file whose *contents* are part of a trial's identity (an edited
-height map must run again; its sidecar's values are in the resolved config already)."""
-
-
-def config_hash(cfg: DictConfig, seed: int, digests: dict[str, str] | None = None) -> str:
+def config_hash(cfg: DictConfig, seed: int, digests: dict[str, str] | None = None,
+                file_keys: Sequence[str] = ()) -> str:
     """First 12 hex digits of SHA-1 over the resolved config (YAML, sorted keys), the seed and,
-    for a config naming an input file (:data:`FILE_KEYS`), the file's SHA-256. A config that
-    names no file hashes as before file digests were added. ``digests``: a path -> SHA-256 memo
-    shared by the calls of one sweep, so that each file is read once."""
+    for each of ``file_keys`` (config keys naming an input file whose *contents* are part of a
+    trial's identity: an edited height map must run again) that names a file, the file's
+    SHA-256. A config that names no file hashes as before file digests were added.
+    ``digests``: a path -> SHA-256 memo shared by the calls of one sweep, so that each file is
+    read once."""
     text = yaml.safe_dump(OmegaConf.to_container(cfg, resolve=True), sort_keys=True)
     text = f"{text}\nseed={int(seed)}\n"
-    for key, digest in file_digests(cfg, digests).items():
+    for key, digest in file_digests(cfg, file_keys, digests).items():
         text += f"{key} sha256={digest}\n"
     return hashlib.sha1(text.encode()).hexdigest()[:HASH_LEN]
 
 
-def file_digests(cfg: DictConfig, memo: dict[str, str] | None = None) -> dict[str, str]:
-    """``{key: sha256 hex}`` of every :data:`FILE_KEYS` value of ``cfg`` that names a file."""
+def file_digests(cfg: DictConfig, file_keys: Sequence[str],
+                 memo: dict[str, str] | None = None) -> dict[str, str]:
+    """``{key: sha256 hex}`` of every ``file_keys`` value of ``cfg`` that names a file."""
     memo = {} if memo is None else memo
     out = {}
-    for key in FILE_KEYS:
+    for key in file_keys:
         value = OmegaConf.select(cfg, key, default=None)
         if isinstance(value, str) and value and Path(value).is_file():
             path = str(Path(value).resolve())
@@ -358,20 +358,19 @@ def git_commit(start: Path | None = None) -> dict[str, Any]:
     return {"commit": sha, "dirty": bool(st.strip())}
 
 
-def package_versions() -> dict[str, str | None]:
-    """Versions of Python, locoplan and the packages that change a trial's numbers."""
+def package_versions(names: Sequence[str]) -> dict[str, str | None]:
+    """Versions of Python and of the distributions ``names`` (those that change a trial's
+    numbers; None: not installed; locoplan's from its source when it is not installed)."""
     import platform
     from importlib import metadata
 
-    names = ("locoplan", "numpy", "scipy", "mujoco", "pin", "cma", "piqp",
-             "opencv-python-headless", "hydra-core", "omegaconf", "pandas", "ray")
     out: dict[str, str | None] = {"python": platform.python_version()}
     for n in names:
         try:
             out[n] = metadata.version(n)
         except metadata.PackageNotFoundError:
             out[n] = None
-    if out["locoplan"] is None:  # a source checkout that is not installed
+    if out.get("locoplan", "") is None:  # a source checkout that is not installed
         import locoplan
 
         out["locoplan"] = f"{locoplan.__version__} (not installed)"

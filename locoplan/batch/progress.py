@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-from locoplan.experiment.status import Status
+from locoplan.batch.status import Status
 
 BAR_WIDTH = 24
 
