@@ -16,6 +16,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sweep_trials as st
 
+from locoplan.batch.report import trials_frame
 from locoplan.batch.store import SweepError
 from locoplan.experiment.sweep import run_sweep
 
@@ -204,3 +205,59 @@ def test_a_worker_terminated_with_the_sweep_is_left_for_resume(configs, tmp_path
     s = run_sweep([], "t", 1, out_dir=out, resume=True, trial_fn=st.fn("fake"))
     assert (s.resumed, s.ran, s.ok) == (0, 1, True)
 
+
+RETRIED_SWEEP = """
+import sys
+from pathlib import Path
+sys.path[:0] = {paths!r}
+import locoplan.config
+locoplan.config.config_dirs = lambda: [Path({root!r})]
+from locoplan.experiment.sweep import run_sweep
+run_sweep([], "r", 2, out_dir=Path({out!r}), jobs=2, resume=True, retry_failed=True,
+          trial_fn={fn!r})
+"""
+
+
+@pytest.mark.slow  # kills a running sweep, ~5 s
+def test_a_retry_killed_mid_trial_leaves_attempt_folders_the_next_resume_removes(configs,
+                                                                               tmp_path):
+    """SIGKILL while ``--retry-failed`` reruns two recorded trials: their folders hold a
+    trial.json and the killed attempts' folders. The report counts each trial once and leaves
+    the folders (a running sweep's would be live); the next --resume, which reruns neither,
+    removes them, and the sweep's own half-written files."""
+    out, log, gate = tmp_path / "r", tmp_path / "log", tmp_path / "gate"
+    s = run_sweep([], "r", 2, out_dir=out, trial_fn=st.fn("raises"))
+    assert [f.status for f in s.failures] == ["error", "error"]
+    recorded = finished(out)
+    env = {**os.environ, st.ENV_LOG: str(log), st.ENV_GATE: str(gate), st.ENV_GATE_SEED: "0"}
+    script = RETRIED_SWEEP.format(paths=sys.path, root=str(configs), out=str(out),
+                                  fn=st.fn("gated"))
+    proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:  # both trials rerunning (logged by the gated trial, inside its attempt)
+        for _ in range(30_000):  # the 300 s are a guard, not a timing
+            if len(started(log)) == 2 or proc.poll() is not None:
+                break
+            time.sleep(0.01)
+        assert len(started(log)) == 2
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    attempts = sorted(out.glob("*/.attempt-*"))
+    assert len(attempts) == 2 and {p.parent for p in attempts} == {
+        out / d for d in recorded}  # beside the trial.json of the run before
+    assert finished(out) == recorded
+    half = out / ".trials.csv.x1y2z3.tmp"  # what a SIGKILL inside the atomic writer leaves
+    half.write_text("trial_id,st")
+    beside = out / ".report.csv.a1b2c3.tmp"  # a report being written: not the sweep's to remove
+    beside.write_text("")
+
+    df, _ = trials_frame(out)
+    assert sorted(df["trial_id"]) == sorted(json.loads(t)["trial_id"] for t in recorded.values())
+    assert sorted(out.glob("*/.attempt-*")) == attempts  # the report removes nothing
+
+    s = run_sweep([], "r", 2, out_dir=out, resume=True, trial_fn=st.fn("fake"))
+    assert (s.total, s.resumed, s.ran, len(s.failures)) == (2, 2, 0, 2)
+    assert list(out.glob("*/.*")) == [] and not half.exists()
+    assert sorted(p.name for p in out.glob(".*")) == [".report.csv.a1b2c3.tmp", ".sweep.lock"]
+    assert finished(out) == recorded and len(table(out)) == 2

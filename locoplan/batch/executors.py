@@ -304,7 +304,7 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
     temporary one (a remote Ray node without the shared sweep directory). The attempt's own
     files (config, result, log) are in a temporary folder inside the trial's folder
     (:data:`ATTEMPT_PREFIX`), so that what a SIGKILLed sweep leaves behind is in the sweep's
-    folder, where the resume removes it (store.clear_leftovers), not in the system's /tmp.
+    folder, where the resume removes it (store.clear_sweep_leftovers), not in the system's /tmp.
     """
     shared = Path(task.out_dir).is_dir()
     with tempfile.TemporaryDirectory(prefix=ATTEMPT_PREFIX,

@@ -137,23 +137,43 @@ def read_record(trial_dir: Path) -> dict[str, Any] | None:
 
 
 def write_config(trial_dir: Path, cfg_yaml: str) -> None:
-    """Write the trial's config.yaml before it runs, after removing what a killed earlier run
-    left in its folder (:func:`clear_leftovers`)."""
+    """Write the trial's config.yaml before it runs."""
     trial_dir.mkdir(parents=True, exist_ok=True)
-    clear_leftovers(trial_dir)
     atomic_write_text(trial_dir / CONFIG_YAML, cfg_yaml)
 
 
-def clear_leftovers(trial_dir: Path) -> None:
+def clear_leftovers(trial_dir: Path) -> list[Path]:
     """Remove a trial folder's temporaries of a run killed by SIGKILL (which no ``finally``
-    survives): attempt folders (:data:`ATTEMPT_PREFIX`) and atomic writes' ``.<name>.*.tmp``."""
+    survives): attempt folders (:data:`ATTEMPT_PREFIX`) and atomic writes' ``.<name>.*.tmp``.
+    Returns what it removed."""
     import shutil
 
+    removed = []
     for p in trial_dir.glob(".*"):
-        if p.is_dir() and p.name.startswith(ATTEMPT_PREFIX):
+        if p.is_dir() and not p.is_symlink() and p.name.startswith(ATTEMPT_PREFIX):
             shutil.rmtree(p, ignore_errors=True)
         elif p.is_file() and p.name.endswith(".tmp"):
             p.unlink(missing_ok=True)
+        else:
+            continue
+        removed.append(p)
+    return removed
+
+
+def clear_sweep_leftovers(sweep_dir: Path) -> list[Path]:
+    """Remove what a sweep killed by SIGKILL left in ``sweep_dir``: every trial folder's
+    temporaries (:func:`clear_leftovers`; a finished trial's too, whose rerun with
+    ``--retry-failed`` was killed) and the half-written temporaries of the sweep's own files
+    (trials.csv, sweep.yaml; not others', e.g. a report being written beside them). Only for the
+    holder of the sweep's lock (:func:`lock_sweep`): no attempt of another sweep is running then.
+    Returns what it removed."""
+    removed = [p for name in (TRIALS_CSV, SWEEP_YAML) for p in sweep_dir.glob(f".{name}.*.tmp")
+               if p.is_file()]
+    for p in removed:
+        p.unlink(missing_ok=True)
+    for trial_dir in index_trials(sweep_dir).values():
+        removed += clear_leftovers(trial_dir)
+    return removed
 
 
 def write_record(trial_dir: Path, record: Mapping[str, Any], log: str = "") -> None:

@@ -299,6 +299,7 @@ def run_sweep(
 
     # held until the sweep ends, and released when it raises (the kernel drops it if killed)
     with store.lock_sweep(out):
+        store.clear_sweep_leftovers(out)  # of a sweep killed by SIGKILL here before
         settings = {"trial_fn": trials.fn, "backend": backend, "jobs": jobs,
                     "timeout_s": timeout_s, "retries": retries, "keep": keep}
         store.write_sweep_yaml(out, _meta(name, grid, seeds, base_cfg, len(planned), settings,
