@@ -162,13 +162,16 @@ def _out_dir(out: Path | None) -> Path:
 
 
 def _in_fresh_dir(out_dir: Path, work, cfg, to_yaml) -> dict:
-    """Run work(tmp) in a temporary sibling folder, then move it to out_dir: nothing
-    half-written is left behind if the work fails (nor the parent folders made for it)."""
+    """Run work(tmp) in a hidden sibling folder of this process (outdir.staging_dir), then move
+    it to out_dir: nothing half-written is left behind if the work fails (nor the parent folders
+    made for it); the folder of an earlier run killed by SIGKILL is removed first."""
     from locoplan.outdir import (
         atomic_write_text,
         check_out_dir,
+        clear_stale_staging,
         make_dirs,
         remove_created,
+        staging_dir,
         write_error,
     )
 
@@ -181,9 +184,9 @@ def _in_fresh_dir(out_dir: Path, work, cfg, to_yaml) -> dict:
     except OSError as exc:
         raise LocoplanError(what, f"cannot read the folder: {exc.strerror or exc}") from None
     created = make_dirs(out_dir.parent, what)
-    tmp = out_dir.parent / f".{out_dir.name}.tmp"
+    clear_stale_staging(out_dir)  # what a run killed by SIGKILL left; never a running one's
+    tmp = staging_dir(out_dir)
     try:
-        shutil.rmtree(tmp, ignore_errors=True)
         try:
             tmp.mkdir()
         except OSError as exc:

@@ -14,6 +14,8 @@ from __future__ import annotations
 import errno
 import io
 import os
+import shutil
+import socket
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -120,3 +122,54 @@ def remove_created(created: list[Path]) -> None:
             p.rmdir()
         except OSError:
             return
+
+
+STAGING_INFIX = ".tmp-"
+"""A staging folder's name: ``.<out name>.tmp-<host>-<pid>`` (:func:`staging_dir`)."""
+
+
+def staging_dir(out_dir: Path) -> Path:
+    """The hidden sibling folder in which this process builds ``out_dir`` before renaming it
+    into place: ``.<name>.tmp-<host>-<pid>``, so that a later run can tell a folder left by a
+    run killed by SIGKILL (which no ``finally`` survives) from one a running run is filling."""
+    out_dir = Path(out_dir)
+    return out_dir.parent / f".{out_dir.name}{STAGING_INFIX}{socket.gethostname()}-{os.getpid()}"
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # EPERM: another user's process, alive
+        return True
+    return True
+
+
+def clear_stale_staging(out_dir: Path) -> list[Path]:
+    """Remove the staging folders of ``out_dir`` (:func:`staging_dir`) whose process is dead:
+    made on this host by a pid that no longer runs, or by this process's own pid (then by an
+    earlier process the pid was reused from: this one has not made its folder yet). A folder of
+    another live process, of another host (a shared file system) or of another output folder is
+    left alone. Also removes ``.<name>.tmp``, the staging folder of earlier locoplan versions,
+    which named no process. Call it before making this process's folder; returns the folders
+    removed."""
+    out_dir = Path(out_dir)
+    prefix = f".{out_dir.name}{STAGING_INFIX}{socket.gethostname()}-"
+    removed: list[Path] = []
+    try:
+        entries = list(out_dir.parent.iterdir()) if out_dir.parent.is_dir() else []
+    except OSError:
+        return removed
+    for p in entries:
+        if p.name.startswith(prefix):
+            pid = p.name[len(prefix):]
+            if not pid.isdigit() or int(pid) <= 0 or (
+                    int(pid) != os.getpid() and _pid_alive(int(pid))):
+                continue
+        elif p.name != f".{out_dir.name}.tmp":
+            continue
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p, ignore_errors=True)
+            removed.append(p)
+    return removed

@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -182,6 +183,69 @@ def test_a_plan_terminated_says_so_exits_128_plus_signal_and_leaves_nothing(tmp_
     lines = r.stderr.strip().splitlines()
     assert lines == [f"interrupted ({sig}): the trial was not finished and nothing was written"]
     assert list(tmp_path.iterdir()) == []  # no out, no hidden .run.tmp, no parents made for it
+
+
+KILLED_PLAN = """
+import sys, time
+import locoplan.experiment.trial as trial
+
+def run_trial(cfg, out_dir, scenario=None):  # half-way through writing the trial's files
+    (out_dir / "trajectory.npz").write_bytes(b"half")
+    (out_dir / "killed-here").write_text("")
+    time.sleep(600)
+
+trial.run_trial = run_trial
+sys.argv = ["locoplan", "plan", "terrain=flat", "--out", sys.argv[1]]
+from locoplan.cli import main
+main()
+"""
+
+
+def _wait_for(pattern: str, folder, proc) -> list:
+    """The files matching ``pattern`` in ``folder`` once there is one (the 600 s are a guard
+    against a run that never gets there, not a timing)."""
+    for _ in range(60_000):
+        found = list(folder.glob(pattern))
+        if found or proc.poll() is not None:
+            return found
+        time.sleep(0.01)
+    return []
+
+
+@pytest.mark.slow  # two plans in subprocesses, ~10 s
+def test_a_plan_killed_by_sigkill_leaves_a_hidden_folder_the_next_run_removes(tmp_path):
+    import socket
+
+    out, host = tmp_path / "run", socket.gethostname()
+    killed = subprocess.Popen([sys.executable, "-c", KILLED_PLAN, str(out)], cwd=tmp_path,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        assert _wait_for(".run.tmp-*/killed-here", tmp_path, killed)
+    finally:
+        killed.kill()  # SIGKILL: no finally of the plan's runs
+        killed.wait()
+    stale = tmp_path / f".run.tmp-{host}-{killed.pid}"
+    assert [p.name for p in tmp_path.iterdir()] == [stale.name]  # what SIGKILL leaves
+    assert (stale / "trajectory.npz").read_bytes() == b"half"
+    # beside it, staging folders that are not the killed run's: a running process's (this
+    # test's sleeping child), another host's, another output folder's
+    alive = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
+    others = [tmp_path / f".run.tmp-{host}-{alive.pid}",
+              tmp_path / f".run.tmp-elsewhere-{killed.pid}",
+              tmp_path / f".other.tmp-{host}-{killed.pid}"]
+    try:
+        for p in others:
+            p.mkdir()
+        r = _plan("terrain=flat", "planner=nominal", "sim.max_time=2", "--out", str(out),
+                  cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+            ["run", *(p.name for p in others)])  # the stale one gone, the others kept
+        assert json.loads((out / "trial.json").read_text())["reason"] == "timeout"
+        assert (out / "trajectory.npz").read_bytes() != b"half"
+    finally:
+        alive.kill()
+        alive.wait()
 
 
 TERMINATED_REPORT = """
