@@ -6,12 +6,17 @@ and exited 0). Each fault is a one-line ConfigError naming the key and what was 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from locoplan.errors import ConfigError
 
+if TYPE_CHECKING:
+    from locoplan.sim.mujoco_sim import SimParams
 
-def _num(cfg: Any, key: str) -> float:
+
+def number(cfg: Any, key: str) -> float:
+    """``cfg``'s value at the dotted ``key`` as a float; a ConfigError naming the key unless it
+    is a finite number."""
     from omegaconf import OmegaConf
 
     v = OmegaConf.select(cfg, key)
@@ -20,15 +25,17 @@ def _num(cfg: Any, key: str) -> float:
     return float(v)
 
 
-def _positive(cfg: Any, key: str, unit: str = "") -> float:
-    v = _num(cfg, key)
+def positive(cfg: Any, key: str, unit: str = "") -> float:
+    """:func:`number`, and > 0."""
+    v = number(cfg, key)
     if v <= 0:
         raise ConfigError(f"{key} {v:g}", f"expected a positive number{unit}")
     return v
 
 
-def _non_negative(cfg: Any, key: str, unit: str = "") -> float:
-    v = _num(cfg, key)
+def non_negative(cfg: Any, key: str, unit: str = "") -> float:
+    """:func:`number`, and >= 0."""
+    v = number(cfg, key)
     if v < 0:
         raise ConfigError(f"{key} {v:g}", f"expected a number >= 0{unit}")
     return v
@@ -40,7 +47,7 @@ def _gains(cfg: Any, key: str, n: int | None) -> None:
 
     v = OmegaConf.select(cfg, key)
     if n is None:
-        _non_negative(cfg, key)
+        non_negative(cfg, key)
         return
     ok = isinstance(v, (list, tuple, ListConfig)) and len(v) == n and all(
         not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x) and x >= 0
@@ -50,26 +57,16 @@ def _gains(cfg: Any, key: str, n: int | None) -> None:
                           f"expected a list of {n} numbers >= 0 (x, y, z)")
 
 
-def check_run_config(cfg: Any) -> None:
-    """Raise a ConfigError for a sim.* or controller.* value no trial can run with."""
-    from omegaconf import OmegaConf
+def check_run_config(cfg: Any) -> SimParams:
+    """Raise a ConfigError for a sim.* or controller.* value no trial can run with; the
+    simulator's parameters (sim.*, checked: :meth:`SimParams.from_config`)."""
+    from locoplan.sim.mujoco_sim import SimParams
 
-    dt = _positive(cfg, "sim.dt", " [s]")
-    max_time = _positive(cfg, "sim.max_time", " [s]")
-    settle = _non_negative(cfg, "sim.settle_time", " [s]")
-    if settle > max_time:
-        raise ConfigError(f"sim.settle_time {settle:g}",
-                          f"expected at most sim.max_time ({max_time:g} s)")
-    for key in ("sim.init_pos_noise", "sim.init_rot_noise", "sim.fall_height"):
-        _non_negative(cfg, key)
-    _positive(cfg, "sim.fall_angle", " [rad]")
-    _positive(cfg, "sim.friction")
-    geoms = OmegaConf.select(cfg, "sim.terrain_geoms", default=False)  # absent: older configs
-    if not isinstance(geoms, bool):
-        raise ConfigError(f"sim.terrain_geoms {geoms!r}", "expected true or false")
+    sim = SimParams.from_config(cfg)
+    dt = sim.dt
     if cfg.controller.friction is not None:
-        _positive(cfg, "controller.friction")
-    rate = _positive(cfg, "controller.rate", " [Hz]")
+        positive(cfg, "controller.friction")
+    rate = positive(cfg, "controller.rate", " [Hz]")
     steps = 1.0 / (rate * dt)
     if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-6 * steps:
         rates = ", ".join(f"{1.0 / (k * dt):g}" for k in (1, 2, 4, 5, 8, 10) if k * dt <= 1)
@@ -79,13 +76,14 @@ def check_run_config(cfg: Any) -> None:
         _gains(cfg, f"controller.{key}", 3)
     for key in ("kp_swing", "kd_swing", "kp_joint", "kd_joint"):
         _gains(cfg, f"controller.{key}", None)
-    fz_min = _non_negative(cfg, "controller.fz_min", " [N]")
-    fz_max = _positive(cfg, "controller.fz_max", " [N]")
+    fz_min = non_negative(cfg, "controller.fz_min", " [N]")
+    fz_max = positive(cfg, "controller.fz_max", " [N]")
     if fz_max <= fz_min:
         raise ConfigError(f"controller.fz_max {fz_max:g}",
                           f"expected more than controller.fz_min ({fz_min:g} N)")
-    _positive(cfg, "controller.load_ramp", " [s]")
-    early = _num(cfg, "controller.early_touchdown")
+    positive(cfg, "controller.load_ramp", " [s]")
+    early = number(cfg, "controller.early_touchdown")
     if not 0 < early < 1:
         raise ConfigError(f"controller.early_touchdown {early:g}",
                           "expected a fraction of the swing between 0 and 1")
+    return sim

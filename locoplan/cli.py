@@ -93,10 +93,12 @@ def plan(
             typer.echo(f"planned {res['footholds']} footholds, reached: "
                        f"{str(res['reached']).lower()} ({res['detail']}) -> {out_dir}")
             return
+        from locoplan.experiment.outcome import ScoringParams
         from locoplan.experiment.trial import run_trial
         from locoplan.scenario import Scenario
 
         scenario = Scenario(cfg)  # validates terrain, robot, planner before anything is written
+        ScoringParams.from_config(cfg)  # and the limits that end the trial
         out_dir = _out_dir(out)
 
         def work(d: Path) -> dict:

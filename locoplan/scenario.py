@@ -51,7 +51,7 @@ class Scenario:
     """
 
     def __init__(self, cfg, parts: dict | None = None) -> None:
-        check_run_config(cfg)
+        self.sim = check_run_config(cfg)  # the simulator's parameters, checked
         self.cfg = cfg
         self.rng = np.random.default_rng(int(cfg.seed))
 

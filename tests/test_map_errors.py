@@ -248,7 +248,7 @@ def test_the_simulator_keeps_the_true_terrain():
     def hfield(overrides):
         cfg = compose_config(["terrain=paper_stones", *overrides])
         sc = Scenario(cfg)
-        sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(0))
+        sim = Simulation(sc.robot, sc.heightmap, sc.sim, np.random.default_rng(0))
         return sc, np.array(sim.m.hfield_data), np.array(sim.m.hfield_size)
 
     sc0, d0, s0 = hfield([])

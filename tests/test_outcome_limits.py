@@ -9,7 +9,7 @@ import pytest
 
 from locoplan.config import compose_config
 from locoplan.control.wbc import WholeBodyController
-from locoplan.experiment.outcome import REASONS, OutcomeMonitor
+from locoplan.experiment.outcome import REASONS, OutcomeMonitor, ScoringParams
 from locoplan.experiment.report import FAILURES
 from locoplan.experiment.trial import Scenario, controller_friction, run_trial
 from locoplan.paths import robot_xml
@@ -27,9 +27,10 @@ def flat():
 
 def standing(cfg, sc, hm=None):
     """A simulation standing level on its nominal posture, and a monitor of it."""
-    sim = Simulation(sc.robot, hm or sc.heightmap, cfg.sim, np.random.default_rng(0))
+    sim = Simulation(sc.robot, hm or sc.heightmap, sc.sim, np.random.default_rng(0))
     sim.reset(np.random.default_rng(0), 0.0, 0.0)  # no initial perturbation
-    mon = OutcomeMonitor(sim.m, sc.robot, hm or sc.heightmap, cfg.sim, cfg.scoring,
+    mon = OutcomeMonitor(sim.m, sc.robot, hm or sc.heightmap, sc.sim,
+                         ScoringParams.from_config(cfg),
                          control_dt=DT)
     return sim, mon
 

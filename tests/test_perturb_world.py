@@ -35,7 +35,7 @@ def flat():
 
 
 def standing(cfg, sc):
-    sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(0))
+    sim = Simulation(sc.robot, sc.heightmap, sc.sim, np.random.default_rng(0))
     d = sim.d
     d.qvel[:] = np.random.default_rng(1).normal(0.0, 0.3, sim.m.nv)  # a moving robot
     mujoco.mj_forward(sim.m, d)
@@ -238,12 +238,12 @@ def test_a_push_delivers_its_impulse_to_the_robots_momentum(flat):
 
 
 def test_friction_is_drawn_in_its_range_and_simulated(flat):
-    cfg, sc = flat
+    _, sc = flat
     params = WorldParams.from_block({"friction_range": [0.3, 0.5]})
     draws = [draw_friction(params, error_rng(s, "friction")) for s in range(50)]
     assert all(0.3 <= mu <= 0.5 for mu in draws) and len(set(draws)) == 50
     assert draws[7] == draw_friction(params, error_rng(7, "friction"))
-    sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(0), friction=draws[0])
+    sim = Simulation(sc.robot, sc.heightmap, sc.sim, np.random.default_rng(0), friction=draws[0])
     assert sim.m.geom("terrain").friction[0] == draws[0]
     assert draw_friction(WorldParams.from_block({}), error_rng(0, "friction")) is None
 

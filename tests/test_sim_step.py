@@ -54,8 +54,8 @@ def _step_both(sim, ref, tau):
 
 
 def test_step_is_mj_step_then_mj_forward(flat):
-    cfg, sc = flat
-    sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(0))
+    _, sc = flat
+    sim = Simulation(sc.robot, sc.heightmap, sc.sim, np.random.default_rng(0))
     ref = _plain_copy(sim)
     rng = np.random.default_rng(5)
     for k in range(30):
@@ -67,8 +67,8 @@ def test_step_is_mj_step_then_mj_forward(flat):
 
 def test_step_each_is_mj_step_then_mj_forward(flat):
     """The servo loop's path: the torque of each physics step is a function of its state."""
-    cfg, sc = flat
-    sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(1))
+    _, sc = flat
+    sim = Simulation(sc.robot, sc.heightmap, sc.sim, np.random.default_rng(1))
     ref = _plain_copy(sim)
     joints = sim.m.actuator_trnid[:, 0]
     qadr, dadr = sim.m.jnt_qposadr[joints], sim.m.jnt_dofadr[joints]
@@ -89,8 +89,8 @@ def test_step_each_is_mj_step_then_mj_forward(flat):
 def test_a_state_changed_between_steps_is_stepped_from_scratch(flat):
     """A caller that moves the robot between steps (and forgets mj_forward) gets mj_step on
     the new state, not the staged passes of the old one."""
-    cfg, sc = flat
-    sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(2))
+    _, sc = flat
+    sim = Simulation(sc.robot, sc.heightmap, sc.sim, np.random.default_rng(2))
     rng = np.random.default_rng(6)
     for k in range(6):
         if k % 2:

@@ -141,17 +141,18 @@ def test_a_non_bool_terrain_geoms_is_named():
 def test_the_outcome_monitor_sees_feet_and_a_gap_floor_on_the_blocks():
     """Standing on paper_stones' start platform (the box terrain_1; the geom named terrain is
     the floor) all four feet touch the terrain; put down on the floor, it stepped in a gap."""
-    from locoplan.experiment.outcome import OutcomeMonitor
+    from locoplan.experiment.outcome import OutcomeMonitor, ScoringParams
     from locoplan.experiment.trial import Scenario
     from locoplan.sim.mujoco_sim import Simulation
 
     cfg = with_values(compose_config(["terrain=paper_stones", "planner=nominal",
                                       "terrain.width=4.0"]), **{"sim.terrain_geoms": True})
     sc = Scenario(cfg)
-    sim = Simulation(sc.robot, sc.heightmap, cfg.sim, np.random.default_rng(0))
+    sim = Simulation(sc.robot, sc.heightmap, sc.sim, np.random.default_rng(0))
     assert sim.m.nhfield == 0
     sim.reset(np.random.default_rng(0), 0.0, 0.0)
-    mon = OutcomeMonitor(sim.m, sc.robot, sc.heightmap, cfg.sim, cfg.scoring, control_dt=0.004)
+    mon = OutcomeMonitor(sim.m, sc.robot, sc.heightmap, sc.sim, ScoringParams.from_config(cfg),
+                         control_dt=0.004)
     sim.step(np.zeros(sim.m.nu), 20)
     assert all(mon.foot_contacts(sim.d).values())
     assert mon.check(sim.d, com_x=0.12) is None

@@ -10,21 +10,65 @@ trial before.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
 
 import mujoco
 import numpy as np
 
+from locoplan.errors import ConfigError
 from locoplan.experiment.status import TRIAL_REASONS, Reason
+from locoplan.sim.mujoco_sim import SimParams
 from locoplan.terrain.scene import terrain_geoms
 
 REASONS = TRIAL_REASONS
 JOINTS = ("haa", "hfe", "kfe")
 
 
-def _tolerance(cfg, key: str) -> float:
-    """A scoring tolerance; null means "recorded, never ends a trial" (infinite)."""
-    v = cfg.get(key) if cfg is not None else None
-    return math.inf if v is None else float(v)
+@dataclass(frozen=True)
+class ScoringParams:
+    """The limits that end a trial (config block ``scoring``; :class:`OutcomeMonitor`), built
+    and checked at the edge (:meth:`from_config`). A tolerance or limit of inf (null in the
+    config) is recorded in trial.json and never ends a trial; without a scoring block nothing
+    but the fall, the gap, the goal and the timeout ends one."""
+
+    torque_tolerance_s: float = math.inf  # [s]
+    joint_range_tolerance: float = math.inf  # [rad]
+    joint_speed_limit: float = math.inf  # [rad/s]
+    joint_speed_tolerance: float = 0.0  # [rad/s] (null: 0)
+    shank_contact_tolerance_s: float = math.inf  # [s]
+    knee_radius: float = 0.0  # [m] (null: 0)
+    foot_drop_tolerance: float = math.inf  # [m]
+
+    UNITS: ClassVar[dict[str, str]] = {
+        "torque_tolerance_s": "[s]", "joint_range_tolerance": "[rad]",
+        "joint_speed_limit": "[rad/s]", "joint_speed_tolerance": "[rad/s]",
+        "shank_contact_tolerance_s": "[s]", "knee_radius": "[m]", "foot_drop_tolerance": "[m]"}
+
+    @classmethod
+    def from_config(cls, cfg: Any) -> ScoringParams:
+        """From the run's config (its ``scoring`` block, absent: :class:`ScoringParams()`); a
+        one-line ConfigError naming the key for a value that is not a number >= 0 or null, or
+        a key that is none of these."""
+        from omegaconf import OmegaConf
+
+        block = OmegaConf.select(cfg, "scoring", default=None)
+        if block is None:
+            return cls()
+        names = [f.name for f in fields(cls)]
+        unknown = sorted(set(block) - set(names))
+        if unknown:
+            raise ConfigError(f"scoring.{unknown[0]}", f"unknown key; known: {', '.join(names)}")
+        values: dict[str, float] = {}
+        for name in names:
+            v = block.get(name)
+            if v is None:  # the field's default: inf, or 0 for the two margins
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v) or v < 0:
+                raise ConfigError(f"scoring.{name} {v!r}", f"expected a number >= 0 "
+                                  f"{cls.UNITS[name]} or null")
+            values[name] = float(v)
+        return cls(**values)
 
 
 class OutcomeMonitor:
@@ -55,13 +99,13 @@ class OutcomeMonitor:
     sits inside the thigh capsule's end).
     """
 
-    def __init__(self, m: mujoco.MjModel, robot, heightmap, sim_cfg, scoring_cfg=None,
-                 control_dt: float | None = None) -> None:
+    def __init__(self, m: mujoco.MjModel, robot, heightmap, sim: SimParams,
+                 scoring: ScoringParams | None = None, control_dt: float | None = None) -> None:
         self.robot = robot
         self.hm = heightmap
-        self.fall_height = float(sim_cfg.fall_height)
-        self.fall_angle = float(sim_cfg.fall_angle)
-        self.max_time = float(sim_cfg.max_time)
+        self.fall_height = sim.fall_height
+        self.fall_angle = sim.fall_angle
+        self.max_time = sim.max_time
         self.terrain = terrain_geoms(m)  # the hfield, or the blocks (sim.terrain_geoms)
         # Geom ids of the scene (the terrain shifts the robot's): look the feet up by name.
         self.feet = {
@@ -95,20 +139,20 @@ class OutcomeMonitor:
         self._limited = m.jnt_limited[jids].astype(bool)
         # the knee: origin of the KFE joint's body (the hinge axis passes through it)
         self._knee_body = m.jnt_bodyid[jids[2::3]]
-        # Without a scoring block nothing but the fall, gap, goal and timeout ends a trial.
-        sc = scoring_cfg
+        # Without scoring nothing but the fall, gap, goal and timeout ends a trial.
+        sc = scoring if scoring is not None else ScoringParams()
         self.tau_limit = float(robot.torque_limit)
-        self.torque_tol = _tolerance(sc, "torque_tolerance_s")
-        self.range_tol = _tolerance(sc, "joint_range_tolerance")
-        self.speed_limit = _tolerance(sc, "joint_speed_limit")
-        self.speed_tol = float(sc.get("joint_speed_tolerance") or 0.0) if sc is not None else 0.0
-        self.shank_tol = _tolerance(sc, "shank_contact_tolerance_s")
-        self.knee_radius = float(sc.get("knee_radius") or 0.0) if sc is not None else 0.0
-        self.drop_tol = _tolerance(sc, "foot_drop_tolerance")
+        self.torque_tol = sc.torque_tolerance_s
+        self.range_tol = sc.joint_range_tolerance
+        self.speed_limit = sc.joint_speed_limit
+        self.speed_tol = sc.joint_speed_tolerance
+        self.shank_tol = sc.shank_contact_tolerance_s
+        self.knee_radius = sc.knee_radius
+        self.drop_tol = sc.foot_drop_tolerance
         # [m] per foot geom: the lowest ground it should touch (set_foot_reference); none yet
         self._foot_ref: dict[int, float] = {}
         self._geom_of = {leg: g for g, leg in self.feet.items()}
-        if sc is not None and control_dt is None:
+        if scoring is not None and control_dt is None:
             raise ValueError("OutcomeMonitor: scoring needs the control period control_dt [s]")
         self.dt = float(control_dt or 0.0)  # [s] the control period: check() runs once per tick
         # running numbers of the trial

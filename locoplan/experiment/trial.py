@@ -25,7 +25,7 @@ import numpy as np
 from locoplan.control.executor import PhaseExecutor
 from locoplan.control.wbc import WholeBodyController
 from locoplan.experiment.artifacts import keep_trial_files
-from locoplan.experiment.outcome import OutcomeMonitor
+from locoplan.experiment.outcome import OutcomeMonitor, ScoringParams
 from locoplan.experiment.status import Reason
 from locoplan.outdir import write_npz
 from locoplan.perturb.map import write_map_picture
@@ -50,8 +50,10 @@ def validate_config(cfg, parts: dict | None = None) -> None:
     config's seed, cost map, robot model, gait, planner). Raises a LocoplanError on bad input.
     A sweep calls it, as ``run_trial.validate``, on every grid point before anything runs, with
     one ``parts`` for the grid (:class:`Scenario`): each distinct terrain, robot and cost map is
-    built once, the per-point rest (config checks, gait, planner, errors) for every point."""
+    built once, the per-point rest (config checks, gait, planner, errors, scoring) for every
+    point."""
     Scenario(cfg, parts)
+    ScoringParams.from_config(cfg)
 
 
 def controller_friction(cfg) -> float:
@@ -88,16 +90,17 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     """Run one trial; return the trial.json dict. Writes trajectory.npz into out_dir if given."""
     wall0 = time.perf_counter()
     sc = scenario or Scenario(cfg)
+    scoring = ScoringParams.from_config(cfg)
     robot, hm, gait, seen = sc.robot, sc.heightmap, sc.gait, sc.map
     errs, seed = sc.errors, int(cfg.seed)
     mu = draw_friction(errs.world, error_rng(seed, "friction"))  # None: sim.friction
-    sim = Simulation(robot, hm, cfg.sim, sc.rng, friction=mu)
+    sim = Simulation(robot, hm, sc.sim, sc.rng, friction=mu)
     # The controller's cones keep their configured mu: it does not know a drawn one.
     ctrl = WholeBodyController(robot, sim.m, cfg.controller, friction=controller_friction(cfg))
     dt = float(cfg.sim.dt)
     n_sub = control_steps(cfg)
     control_dt = n_sub * dt
-    monitor = OutcomeMonitor(sim.m, robot, hm, cfg.sim, cfg.scoring, control_dt=control_dt)
+    monitor = OutcomeMonitor(sim.m, robot, hm, sc.sim, scoring, control_dt=control_dt)
     d = sim.d
     settle = float(cfg.sim.settle_time)
     # What the controller and planner read (obs: d itself when errors.state is off); the

@@ -16,9 +16,10 @@ PlannerConstructor = Callable[..., Planner]
 
 
 def _nominal(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator) -> Planner:
-    from locoplan.planning.nominal import NominalPlanner
+    from locoplan.planning.nominal import NominalParams, NominalPlanner
 
-    return NominalPlanner(cfg, robot, heightmap, costmap, gait, rng)
+    return NominalPlanner(NominalParams.from_config(cfg.planner), robot, heightmap, costmap,
+                          gait, rng)
 
 
 def _coupled(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator) -> Planner:

@@ -10,12 +10,16 @@ stance travel (so the leg sweeps symmetrically about its hip).
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import piqp
 from numpy.typing import NDArray
 
+from locoplan.errors import ConfigError
 from locoplan.planning import cart_table, support
 from locoplan.planning.gait import Gait
 from locoplan.planning.horizon import rot2
@@ -26,19 +30,46 @@ def _xy(feet: dict[str, NDArray]) -> NDArray:
     return np.array([f[:2] for f in feet.values()])
 
 
+@dataclass(frozen=True)
+class NominalParams:
+    """The nominal planner's numbers (configs/planner/nominal.yaml), built and checked at the
+    edge (:meth:`from_config`)."""
+
+    horizon: int  # phases planned ahead
+    stability_margin: float  # [m] the CoP keeps this far inside the support polygon
+    cop_weight: float = 0.3  # "CoP near the safe point" against "DCM on target" (our choice)
+
+    @classmethod
+    def from_config(cls, pc: Any) -> NominalParams:
+        """From a ``planner`` block (``cop_weight`` absent: 0.3); a one-line ConfigError naming
+        the key for a value no plan can be made with."""
+        h = pc.get("horizon")
+        if isinstance(h, bool) or not isinstance(h, int) or h < 1:
+            raise ConfigError(f"planner.horizon {h!r}", "expected a whole number of phases >= 1")
+        values = []
+        for key, default in (("stability_margin", None), ("cop_weight", 0.3)):
+            v = pc.get(key, default)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
+                    math.isfinite(v) and v >= 0):
+                unit = " [m]" if key == "stability_margin" else ""
+                raise ConfigError(f"planner.{key} {v!r}", f"expected a number >= 0{unit}")
+            values.append(float(v))
+        return cls(h, *values)
+
+
 class NominalPlanner:
     """Fixed timing, DCM-steered CoP, nominal footholds."""
 
-    def __init__(self, cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator):
+    def __init__(self, params: NominalParams, robot, heightmap, costmap, gait: Gait,
+                 rng: np.random.Generator):
         self.gait = gait
         self.robot = robot
         self.hm = heightmap
-        self.horizon = int(cfg.planner.horizon)
-        self.margin = float(cfg.planner.stability_margin)
+        self.horizon = params.horizon
+        self.margin = params.stability_margin
         self.offsets = {leg: np.asarray(f[:2]) for leg, f in robot.nominal_feet.items()}
         self.h = robot.com_height
-        # Weight of "CoP near the safe point" against "DCM on target" (our choice).
-        self.cop_weight = float(cfg.planner.get("cop_weight", 0.3))
+        self.cop_weight = params.cop_weight
 
     def set_map(self, heightmap, costmap) -> None:
         """Plan on these maps from the next replan on (a rebuilt perceived map, errors.map)."""

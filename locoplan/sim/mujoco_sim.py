@@ -14,11 +14,15 @@ next mj_step solves again. """
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from locoplan.checks import non_negative, positive
+from locoplan.errors import ConfigError
 from locoplan.terrain.scene import DEFAULT_FRICTION, add_terrain
 
 
@@ -46,10 +50,43 @@ MAXVAL = float(mujoco.mjMAXVAL)
 """mj_checkPos and mj_checkVel reset a state with a value beyond it (or NaN)."""
 
 
-def uses_terrain_geoms(sim_cfg) -> bool:
-    """``sim.terrain_geoms``; false when the key is absent (configs written before it existed
-    ran on the hfield; checks.check_run_config has checked it is a bool)."""
-    return bool(sim_cfg.get("terrain_geoms", False))
+@dataclass(frozen=True)
+class SimParams:
+    """The simulator's numbers (config block ``sim``), built and checked at the edge
+    (:meth:`from_config`, called by checks.check_run_config, which the scenario runs)."""
+
+    dt: float  # [s] MuJoCo time step
+    max_time: float  # [s] simulated time after which a trial ends as timeout
+    settle_time: float  # [s] standing before the first step
+    init_pos_noise: float  # [m] std of the initial base x/y perturbation
+    init_rot_noise: float  # [rad] std of the initial roll/pitch/yaw perturbation
+    fall_height: float  # [m] trunk lower than this above the ground under it: fell
+    fall_angle: float  # [rad] |roll| or |pitch| beyond it: fell
+    friction: float  # the terrain's mu
+    terrain_geoms: bool = False  # the terrain's blocks as box geoms (False: the hfield)
+
+    @classmethod
+    def from_config(cls, cfg: Any) -> SimParams:
+        """From the run's config (its ``sim`` block); a one-line ConfigError naming the key for
+        a value no simulation can run with. ``sim.terrain_geoms`` absent: false (configs written
+        before it existed ran on the hfield)."""
+        from omegaconf import OmegaConf
+
+        dt = positive(cfg, "sim.dt", " [s]")
+        max_time = positive(cfg, "sim.max_time", " [s]")
+        settle = non_negative(cfg, "sim.settle_time", " [s]")
+        if settle > max_time:
+            raise ConfigError(f"sim.settle_time {settle:g}",
+                              f"expected at most sim.max_time ({max_time:g} s)")
+        pos_noise, rot_noise, fall_height = (non_negative(cfg, f"sim.{k}") for k in (
+            "init_pos_noise", "init_rot_noise", "fall_height"))
+        fall_angle = positive(cfg, "sim.fall_angle", " [rad]")
+        friction = positive(cfg, "sim.friction")
+        geoms = OmegaConf.select(cfg, "sim.terrain_geoms", default=False)
+        if not isinstance(geoms, bool):
+            raise ConfigError(f"sim.terrain_geoms {geoms!r}", "expected true or false")
+        return cls(dt, max_time, settle, pos_noise, rot_noise, fall_height, fall_angle, friction,
+                   geoms)
 
 
 def build_model(robot, heightmap, dt: float, friction: float = DEFAULT_FRICTION,
@@ -66,20 +103,19 @@ def build_model(robot, heightmap, dt: float, friction: float = DEFAULT_FRICTION,
 class Simulation:
     """One MuJoCo model and data; steps with torques held constant over a control period."""
 
-    def __init__(self, robot, heightmap, sim_cfg, rng: np.random.Generator,
+    def __init__(self, robot, heightmap, params: SimParams, rng: np.random.Generator,
                  friction: float | None = None) -> None:
-        """friction: the terrain's mu [-], or None for ``sim_cfg.friction`` (a trial passes
-        one drawn by errors.world.friction_range)."""
+        """friction: the terrain's mu [-], or None for ``params.friction`` (sim.friction; a
+        trial passes one drawn by errors.world.friction_range)."""
         self.robot = robot
         self.hm = heightmap
-        mu = float(sim_cfg.friction if friction is None else friction)
-        self.m = build_model(robot, heightmap, float(sim_cfg.dt), mu,
-                             uses_terrain_geoms(sim_cfg))
+        mu = float(params.friction if friction is None else friction)
+        self.m = build_model(robot, heightmap, params.dt, mu, params.terrain_geoms)
         self.d = mujoco.MjData(self.m)
         self._warn = np.zeros(len(WATCHED), dtype=int)
         # the state (qpos, qvel bytes) whose position and velocity stages d holds, or None
         self._staged: bytes | None = None
-        self.reset(rng, float(sim_cfg.init_pos_noise), float(sim_cfg.init_rot_noise))
+        self.reset(rng, params.init_pos_noise, params.init_rot_noise)
 
     def reset(self, rng: np.random.Generator, pos_noise: float, rot_noise: float) -> None:
         """Stand the robot on its nominal posture at the terrain's start, perturbed by the seed."""

@@ -223,7 +223,7 @@ def write_trial_video(
     from omegaconf import OmegaConf
 
     from locoplan.scenario import Scenario
-    from locoplan.sim.mujoco_sim import build_model, uses_terrain_geoms
+    from locoplan.sim.mujoco_sim import build_model
 
     trial_dir = Path(trial_dir)
     cfg_path, traj_path = trial_dir / "config.yaml", trial_dir / "trajectory.npz"
@@ -234,8 +234,7 @@ def write_trial_video(
     OmegaConf.set_readonly(cfg, True)
     OmegaConf.set_struct(cfg, True)
     sc = Scenario(cfg)
-    model = build_model(sc.robot, sc.heightmap, float(cfg.sim.dt),
-                        terrain_geoms=uses_terrain_geoms(cfg.sim))
+    model = build_model(sc.robot, sc.heightmap, sc.sim.dt, terrain_geoms=sc.sim.terrain_geoms)
     with np.load(traj_path) as z:
         traj = {k: z[k] for k in z.files}
     if len(traj.get("time", ())) == 0:
