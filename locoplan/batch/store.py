@@ -9,8 +9,9 @@ Layout of a sweep directory::
     <tag>-<hash>/log.txt       the tail of the worker's stdout and stderr
 
 ``<hash>`` is the first 12 hex digits of the SHA-1 of the resolved config (YAML, sorted keys), the
-seed and the SHA-256 of the terrain file the config names, if any; ``<tag>`` is a short readable
-label from the swept values. Lookup is by ``<hash>`` only.
+seed and the SHA-256 of each input file the config names (the trial's ``file_keys``, e.g. a
+terrain image), if any; ``<tag>`` is a short readable label from the swept values. Lookup is by
+``<hash>`` only.
 """
 
 from __future__ import annotations
@@ -45,28 +46,27 @@ class SweepError(LocoplanError):
     """A sweep directory or option that cannot be used (exit code 2)."""
 
 
-FILE_KEYS = ("terrain.path",)
-"""Config keys naming an input file whose *contents* are part of a trial's identity (an edited
-height map must run again; its sidecar's values are in the resolved config already)."""
-
-
-def config_hash(cfg: DictConfig, seed: int, digests: dict[str, str] | None = None) -> str:
+def config_hash(cfg: DictConfig, seed: int, digests: dict[str, str] | None = None,
+                file_keys: Sequence[str] = ()) -> str:
     """First 12 hex digits of SHA-1 over the resolved config (YAML, sorted keys), the seed and,
-    for a config naming an input file (:data:`FILE_KEYS`), the file's SHA-256. A config that
-    names no file hashes as before file digests were added. ``digests``: a path -> SHA-256 memo
-    shared by the calls of one sweep, so that each file is read once."""
+    for each of ``file_keys`` (config keys naming an input file whose *contents* are part of a
+    trial's identity: an edited height map must run again) that names a file, the file's
+    SHA-256. A config that names no file hashes as before file digests were added.
+    ``digests``: a path -> SHA-256 memo shared by the calls of one sweep, so that each file is
+    read once."""
     text = yaml.safe_dump(OmegaConf.to_container(cfg, resolve=True), sort_keys=True)
     text = f"{text}\nseed={int(seed)}\n"
-    for key, digest in file_digests(cfg, digests).items():
+    for key, digest in file_digests(cfg, file_keys, digests).items():
         text += f"{key} sha256={digest}\n"
     return hashlib.sha1(text.encode()).hexdigest()[:HASH_LEN]
 
 
-def file_digests(cfg: DictConfig, memo: dict[str, str] | None = None) -> dict[str, str]:
-    """``{key: sha256 hex}`` of every :data:`FILE_KEYS` value of ``cfg`` that names a file."""
+def file_digests(cfg: DictConfig, file_keys: Sequence[str],
+                 memo: dict[str, str] | None = None) -> dict[str, str]:
+    """``{key: sha256 hex}`` of every ``file_keys`` value of ``cfg`` that names a file."""
     memo = {} if memo is None else memo
     out = {}
-    for key in FILE_KEYS:
+    for key in file_keys:
         value = OmegaConf.select(cfg, key, default=None)
         if isinstance(value, str) and value and Path(value).is_file():
             path = str(Path(value).resolve())
@@ -137,23 +137,43 @@ def read_record(trial_dir: Path) -> dict[str, Any] | None:
 
 
 def write_config(trial_dir: Path, cfg_yaml: str) -> None:
-    """Write the trial's config.yaml before it runs, after removing what a killed earlier run
-    left in its folder (:func:`clear_leftovers`)."""
+    """Write the trial's config.yaml before it runs."""
     trial_dir.mkdir(parents=True, exist_ok=True)
-    clear_leftovers(trial_dir)
     atomic_write_text(trial_dir / CONFIG_YAML, cfg_yaml)
 
 
-def clear_leftovers(trial_dir: Path) -> None:
+def clear_leftovers(trial_dir: Path) -> list[Path]:
     """Remove a trial folder's temporaries of a run killed by SIGKILL (which no ``finally``
-    survives): attempt folders (:data:`ATTEMPT_PREFIX`) and atomic writes' ``.<name>.*.tmp``."""
+    survives): attempt folders (:data:`ATTEMPT_PREFIX`) and atomic writes' ``.<name>.*.tmp``.
+    Returns what it removed."""
     import shutil
 
+    removed = []
     for p in trial_dir.glob(".*"):
-        if p.is_dir() and p.name.startswith(ATTEMPT_PREFIX):
+        if p.is_dir() and not p.is_symlink() and p.name.startswith(ATTEMPT_PREFIX):
             shutil.rmtree(p, ignore_errors=True)
         elif p.is_file() and p.name.endswith(".tmp"):
             p.unlink(missing_ok=True)
+        else:
+            continue
+        removed.append(p)
+    return removed
+
+
+def clear_sweep_leftovers(sweep_dir: Path) -> list[Path]:
+    """Remove what a sweep killed by SIGKILL left in ``sweep_dir``: every trial folder's
+    temporaries (:func:`clear_leftovers`; a finished trial's too, whose rerun with
+    ``--retry-failed`` was killed) and the half-written temporaries of the sweep's own files
+    (trials.csv, sweep.yaml; not others', e.g. a report being written beside them). Only for the
+    holder of the sweep's lock (:func:`lock_sweep`): no attempt of another sweep is running then.
+    Returns what it removed."""
+    removed = [p for name in (TRIALS_CSV, SWEEP_YAML) for p in sweep_dir.glob(f".{name}.*.tmp")
+               if p.is_file()]
+    for p in removed:
+        p.unlink(missing_ok=True)
+    for trial_dir in index_trials(sweep_dir).values():
+        removed += clear_leftovers(trial_dir)
+    return removed
 
 
 def write_record(trial_dir: Path, record: Mapping[str, Any], log: str = "") -> None:
@@ -358,20 +378,19 @@ def git_commit(start: Path | None = None) -> dict[str, Any]:
     return {"commit": sha, "dirty": bool(st.strip())}
 
 
-def package_versions() -> dict[str, str | None]:
-    """Versions of Python, locoplan and the packages that change a trial's numbers."""
+def package_versions(names: Sequence[str]) -> dict[str, str | None]:
+    """Versions of Python and of the distributions ``names`` (those that change a trial's
+    numbers; None: not installed; locoplan's from its source when it is not installed)."""
     import platform
     from importlib import metadata
 
-    names = ("locoplan", "numpy", "scipy", "mujoco", "pin", "cma", "piqp",
-             "opencv-python-headless", "hydra-core", "omegaconf", "pandas", "ray")
     out: dict[str, str | None] = {"python": platform.python_version()}
     for n in names:
         try:
             out[n] = metadata.version(n)
         except metadata.PackageNotFoundError:
             out[n] = None
-    if out["locoplan"] is None:  # a source checkout that is not installed
+    if out.get("locoplan", "") is None:  # a source checkout that is not installed
         import locoplan
 
         out["locoplan"] = f"{locoplan.__version__} (not installed)"
