@@ -24,7 +24,10 @@ TRIALS = TrialRunner(
     # an edited height map must run again (its sidecar's values are in the resolved config)
     file_keys=("terrain.path",),
     labels=(("planner", "planner.name"),),
-    versions=("locoplan", "numpy", "scipy", "mujoco", "pin", "cma", "piqp",
+    # every package whose release can move a trial's numbers (numba and llvmlite compile the
+    # planner's objective; MuJoCo 4.2.0 moved trials against 4.1.0 at the last bits, and the
+    # chaotic ones further)
+    versions=("locoplan", "numpy", "scipy", "mujoco", "pin", "cma", "piqp", "numba", "llvmlite",
               "opencv-python-headless", "hydra-core", "omegaconf", "pandas", "ray"),
 )
 """locoplan's trials: :func:`locoplan.experiment.trial.run_trial` (its ``validate`` and
