@@ -9,6 +9,12 @@ same arithmetic candidate by candidate in compiled loops (no temporaries), and r
 weighted total and the unweighted terms. The numpy version stays the reference: tests/
 test_kernel.py checks the two agree on random populations of every planner variant.
 
+What every candidate of a call shares is computed once per call (the first phase's start: the
+state's feet, their plane and legs), and a plane of the four feet is kept until a foot moves
+(a stance phase's end and the next phase's slopes reuse it): the same operations on the same
+numbers, so the same bits as computing them per candidate (tests/test_kernel.py; the trials of
+issue 12's speed-up were compared bitwise).
+
 Only :func:`objective` is public; its arguments are plain arrays packed by
 :class:`KernelProblem` (planning/coupled.py builds one per replan).
 """
@@ -134,7 +140,13 @@ def _frame(feet, cx, cy, hdx, hdy, follow):
     """horizon.stance_frame: (ground under (cx, cy) [m], nose-up pitch [rad]) of the plane
     through the four contact points feet (4, 3)."""
     mx, my, mz, a, b = _plane(feet, _ALL4)
-    return mz + a * (cx - mx) + b * (cy - my), follow * math.atan(a * hdx + b * hdy)
+    return _ground(mx, my, mz, a, b, cx, cy), follow * math.atan(a * hdx + b * hdy)
+
+
+@njit(cache=True, inline="always")
+def _ground(mx, my, mz, a, b, cx, cy):
+    """The plane of _plane's (centroid mx, my, mz, slopes a, b) at (cx, cy) [m] (_frame's)."""
+    return mz + a * (cx - mx) + b * (cy - my)
 
 
 @njit(cache=True, inline="always")
@@ -244,7 +256,7 @@ def _blend(q):
     return q * q * q * (10 - 15 * q + 6 * q * q)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _required_apex(g, z0, z1, sa, clear, near):
     """horizon._required_apex for one swing: g (_NS,) the path's ground, ends unused; near the
     fraction of the step that is the foot's own footprint at either end."""
@@ -266,7 +278,7 @@ def _required_apex(g, z0, z1, sa, clear, near):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _swing_shape(lx, ly, z0, fx, fy, z1, zf, x0, y0, res, step_h, s_def, params, g):
     """horizon.swing_shape for one swing over the dilated map zf: (apex [m], apex time);
     g (_NS,) a work buffer."""
@@ -300,8 +312,10 @@ def _bilinear(g, x0, y0, res, x, y):
     ix = min(int(fx), nx - 2)
     iy = min(int(fy), ny - 2)
     tx, ty = fx - ix, fy - iy
-    return ((g[iy, ix] * (1 - tx) + g[iy, ix + 1] * tx) * (1 - ty)
-            + (g[iy + 1, ix] * (1 - tx) + g[iy + 1, ix + 1] * tx) * ty)
+    # unsigned indices (>= 0 by the clamps above): no negative-index wraparound per access
+    jx, jy, one = np.uint64(ix), np.uint64(iy), np.uint64(1)
+    return ((g[jy, jx] * (1 - tx) + g[jy, jx + one] * tx) * (1 - ty)
+            + (g[jy + one, jx] * (1 - tx) + g[jy + one, jx + one] * tx) * ty)
 
 
 @njit(cache=True, inline="always")
@@ -347,7 +361,23 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
     feet = np.empty((4, 3))
     T = np.empty(H)
     gbuf = np.empty(_NS)
+    # the first phase's start is every candidate's (the state's feet and CoM): computed once
+    m0x, m0y, m0z, a0, b0 = _plane(feet0, _ALL4)
+    g_s0, p_s0 = _ground(m0x, m0y, m0z, a0, b0, com[0], com[1]), follow * math.atan(
+        a0 * hdx + b0 * hdy)  # _frame's
+    sa0 = sb0 = r_end0 = d_end0 = 0.0
+    if H > 0:
+        _, _, _, sa0, sb0 = _plane(feet0, support[0])
+        r_end0, d_end0 = _stance(feet0, hips, R, com[0], com[1], g_s0, p_s0, h_nom, reach_max,
+                                 hfe, l1, l2, dip_on, zleg, x0g, y0g, res, footr, rs, rt, legm)
+    full = np.empty(H, np.bool_)  # four-leg support, in _ALL4's order: its plane is _frame's
+    for j in range(H):
+        full[j] = support[j, 0] == 0 and support[j, 1] == 1 and support[j, 2] == 2 and \
+            support[j, 3] == 3
     for c in range(P):
+        # the plane through the current four feet (_plane(feet, _ALL4)), kept from where the
+        # feet last changed: a stance phase and the phase after a landing reuse it
+        lmx, lmy, lmz, la, lb = m0x, m0y, m0z, a0, b0
         for i in range(4):
             for k in range(3):
                 feet[i, k] = feet0[i, k]
@@ -380,11 +410,13 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         for j in range(H):
             Tj = T[j]
             # plane through the support feet -> pendulum height and omega
-            _, _, _, sa, sb = _plane(feet, support[j])  # the slopes: the CoP lies on it
             if j == 0:  # the trunk at the phase start (later: the previous phase's end)
-                g_s, p_s = _frame(feet, x, y, hdx, hdy, follow)
-                r_end, d_end = _stance(feet, hips, R, x, y, g_s, p_s, h_nom, reach_max, hfe, l1,
-                                       l2, dip_on, zleg, x0g, y0g, res, footr, rs, rt, legm)
+                sa, sb = sa0, sb0
+                g_s, p_s, r_end, d_end = g_s0, p_s0, r_end0, d_end0
+            elif full[j]:
+                sa, sb = la, lb
+            else:
+                _, _, _, sa, sb = _plane(feet, support[j])  # the slopes: the CoP lies on it
             e_reach += r_end
             e_clear += d_end
             dx0, dy0 = x - px, y - py
@@ -491,7 +523,10 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     vpk = max(vpk, math.sqrt(vh * vh + vz * vz))
                 lx, ly, lz = feet[i, 0], feet[i, 1], feet[i, 2]
                 feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
-                g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
+                # the landed feet's plane (_frame's), kept for the next swing's lift-off below
+                lmx, lmy, lmz, la, lb = _plane(feet, _ALL4)
+                g_e, p_e = _ground(lmx, lmy, lmz, la, lb, xe, ye), follow * math.atan(
+                    la * hdx + lb * hdy)
                 hmax, dmax = _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x, y, xe, ye, g_s,
                                            p_s, g_e, p_e, hips, i, R, h_nom, hfe, l1, l2, dip_on,
                                            zleg, x0g, y0g, res, footr, rs, rt, legm, 2)
@@ -509,7 +544,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                                                step_h, params[_P_APEX + i], params, gbuf)
                     clx, cly = xe + lead_l * hdx, ye + lead_l * hdy
                     cdx, cdy = clx + v_cmd * Tj * hdx, cly + v_cmd * Tj * hdy
-                    g_l, p_l = _frame(feet, clx, cly, hdx, hdy, follow)
+                    g_l, p_l = _ground(lmx, lmy, lmz, la, lb, clx, cly), p_e  # the same feet
                     feet[i, 0], feet[i, 1], feet[i, 2] = nx_, ny_, nz_
                     g_d, p_d = _frame(feet, cdx, cdy, hdx, hdy, follow)
                     feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
@@ -532,8 +567,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 vpk /= Tj
                 if vpk > v_swing:
                     e_swing += vpk - v_swing
-            else:
-                g_e, p_e = _frame(feet, xe, ye, hdx, hdy, follow)
+            else:  # the feet of the phase start: their plane and pitch (_frame's)
+                g_e, p_e = _ground(lmx, lmy, lmz, la, lb, xe, ye), p_s
             r_end, d_end = _stance(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
                                    l2, dip_on, zleg, x0g, y0g, res, footr, rs, rt, legm)
             e_reach += r_end
