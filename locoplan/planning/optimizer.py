@@ -20,13 +20,16 @@ def _import_cma():
     """``import cma`` without the optional modules it tries at import time and locoplan never
     uses: scipy.stats (for cma's surrogate models' Kendall tau; cma falls back to its own) and
     matplotlib.pyplot (for cma's plotting). They made ``import cma`` take 1.4 s of a trial
-    process's start (issue 12); blocked, cma imports in a fraction of that. Modules already
-    imported are left alone, and the block is lifted at once: a later ``import scipy.stats``
-    or ``import matplotlib.pyplot`` works as usual."""
+    process's start (issue 12); blocked, cma imports in a fraction of that. matplotlib itself
+    is blocked too (its package, which ``from matplotlib import pyplot`` imports before failing
+    on pyplot, was 0.18 s of the sweep's fork server's start). Modules already imported are
+    left alone, and the block is lifted at once: a later ``import scipy.stats`` or ``import
+    matplotlib.pyplot`` works as usual."""
     import sys
     import warnings
 
-    blocked = [m for m in ("scipy.stats", "matplotlib.pyplot") if m not in sys.modules]
+    blocked = [m for m in ("scipy.stats", "matplotlib", "matplotlib.pyplot")
+               if m not in sys.modules]
     for m in blocked:
         sys.modules[m] = None  # type: ignore[assignment]  # makes ``import m`` raise ImportError
     try:
