@@ -1,6 +1,7 @@
-"""Imported by the sweep's fork server (executors.PRELOAD): imports the planner's modules and
-loads the compiled planner objective (numba's on-disk cache, about half a second) once, so that
-every forked trial starts with them loaded. The kernel is loaded by one call on
+"""Imported by the sweep's fork server (executors.PRELOAD): imports the planner's modules (and
+pinocchio, which a trial's robot model imports) and loads the compiled planner objective
+(numba's on-disk cache, about half a second) once, so that every forked trial starts with them
+loaded. The kernel is loaded by one call on
 :func:`~locoplan.planning.kernel.warm_problem`, a tiny problem of the planner's argument types:
 no config is composed and no scenario built (about 0.5 s of CPU less on the first trial's path).
 
@@ -16,6 +17,7 @@ def warm() -> bool:
     it ran."""
     try:
         import numpy as np
+        import pinocchio  # noqa: F401 -- robot.model.load_robot's, 0.1 s of every trial's start
 
         import locoplan.planning.coupled
         import locoplan.planning.rollout
