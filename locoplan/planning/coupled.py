@@ -130,6 +130,7 @@ class CoupledPlanner:
                                   float(pc.leg_clearance), float(cfg.controller.attitude_follow))
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
+        self._grid_cache: tuple[tuple[NDArray, ...], tuple[NDArray, ...]] | None = None
 
     def set_map(self, heightmap, costmap) -> None:
         """Plan on these maps from the next replan on (a rebuilt perceived map, errors.map)."""
@@ -172,6 +173,21 @@ class CoupledPlanner:
                            if self.weights.get("next_swing", 0.0) else np.zeros(len(fh))),
         }
 
+    def kernel_grids(self) -> tuple[NDArray, ...]:
+        """The compiled objective's map grids (:func:`_readonly`): the height map, the swing
+        foot's and the leg points' grounds, the cost map. Converted once per map, not once per
+        replan: a cost map is float32 and a flat map a broadcast view, both copied (on the
+        bench's 1 km endless map, 80 MB a replan). Cached while the planner's maps are the same
+        read-only arrays (a writeable one is converted every time)."""
+        src = (self.hm.z, self.model.foot_ground.z, self.model.leg_ground.z, self.cm.total)
+        cached = self._grid_cache
+        if cached is not None and all(a is b for a, b in zip(cached[0], src, strict=True)):
+            return cached[1]
+        grids = tuple(_readonly(a) for a in src)
+        if not any(a.flags.writeable for a in src):
+            self._grid_cache = (src, grids)
+        return grids
+
     def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
         """The compiled objective's view of pb (planning/kernel.py): the same model and terms."""
         layout, state, model, hm = pb.layout, pb.state, self.model, self.hm
@@ -205,6 +221,7 @@ class CoupledPlanner:
         params[35] = model.follow
         hole = np.nan if hm.hole_below is None else float(hm.hole_below)
         i64 = np.int64
+        z, zfoot, zleg, cost = self.kernel_grids()
         return kernel.KernelProblem(
             t_idx=layout.t_idx.astype(i64), dp_idx=layout.dp_idx.astype(i64),
             df_idx=np.maximum(layout.df_idx, 0).astype(i64),
@@ -221,9 +238,7 @@ class CoupledPlanner:
             fixed=nan2 if pb.fixed_footholds is None else np.ascontiguousarray(
                 pb.fixed_footholds, float),
             anchors=nan2 if pb.anchors is None else np.ascontiguousarray(pb.anchors, float),
-            samples=model.s.astype(float), z=_readonly(hm.z), zfoot=_readonly(model.foot_ground.z),
-            zleg=_readonly(model.leg_ground.z),
-            cost=_readonly(self.cm.total),
+            samples=model.s.astype(float), z=z, zfoot=zfoot, zleg=zleg, cost=cost,
             grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
                            hole, 0.0]),
             hips=np.ascontiguousarray(np.column_stack(
