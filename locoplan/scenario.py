@@ -38,9 +38,12 @@ def _shared(parts: dict | None, key, build):
 
 class Scenario:
     """Everything a run needs, built (and so validated) before any simulation or rollout
-    starts: ``robot``, ``heightmap`` and ``costmap`` (the truth), ``map`` (what the planner
-    sees: :class:`~locoplan.perturb.map.PerceivedMap`), ``gait``, ``planner``, ``errors``
-    and ``rng`` (the generator after the terrain's and the planner's construction draws).
+    starts: ``sim`` and ``controller`` (the simulator's and the controller's parameters:
+    :class:`~locoplan.sim.mujoco_sim.SimParams`,
+    :class:`~locoplan.control.params.ControllerParams`), ``robot``, ``heightmap`` and
+    ``costmap`` (the truth), ``map`` (what the planner sees:
+    :class:`~locoplan.perturb.map.PerceivedMap`), ``gait``, ``planner``, ``errors`` and
+    ``rng`` (the generator after the terrain's and the planner's construction draws).
 
     ``parts``: a dict in which the terrain's height map, the robot model and the cost map are
     kept under keys made of every config value they are built from (terrain and seed; robot;
@@ -51,7 +54,8 @@ class Scenario:
     """
 
     def __init__(self, cfg, parts: dict | None = None) -> None:
-        self.sim = check_run_config(cfg)  # the simulator's parameters, checked
+        # the simulator's and the controller's parameters, checked
+        self.sim, self.controller = check_run_config(cfg)
         self.cfg = cfg
         self.rng = np.random.default_rng(int(cfg.seed))
 
@@ -75,6 +79,6 @@ class Scenario:
                                 self.robot.foot_radius, int(cfg.seed))
         self.gait = gait_from_config(cfg.gait)
         self.planner = make_planner(cfg, self.robot, self.map.heightmap, self.map.costmap,
-                                    self.rng)
+                                    self.rng, self.controller)
         self.errors = ErrorParams.from_config(cfg)
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from locoplan.config import compose_config
+from locoplan.control.params import ControllerParams
 from locoplan.control.swing import swing_reference
 from locoplan.planning.horizon import (
     LEG_SAMPLES,
@@ -118,8 +119,8 @@ def test_swing_hfe_guard_lowers_a_trailing_front_foot_just_enough():
     feet = {leg: robot.nominal_feet[leg] + [0.0, 0.0, robot.base_height] for leg in robot.legs}
     from locoplan.experiment.trial import Scenario
 
-    hm = Scenario(cfg).heightmap
-    ex = PhaseExecutor(robot, hm, gait_from_config(cfg.gait), cfg.controller, feet)
+    sc = Scenario(cfg)
+    ex = PhaseExecutor(robot, sc.heightmap, gait_from_config(cfg.gait), sc.controller, feet)
     com, rot = np.array([0.0, 0.0, robot.com_height]), np.eye(3)
     hip = com + robot.hips["lf"] - robot.com_offset
     ex.liftoff = np.array([hip[0] - 0.30, hip[1], robot.foot_radius])
@@ -234,7 +235,8 @@ def test_swing_shape_clears_a_riser_just_ahead_of_the_foot_and_leaves_flat_swing
     hm = HeightMap(z, res, origin=(0.0, -0.3))
     ground = hm.dilated(robot.foot_radius)
     sign = robot.knee_sign["lf"]
-    shape = SwingShape.from_config(cfg.controller, np.array([sign] * 4), robot.foot_radius)
+    shape = SwingShape.from_config(ControllerParams.from_config(cfg, cfg.sim.dt),
+                                   np.array([sign] * 4), robot.foot_radius)
     s_def = shape.apex_s[0]
     lift, land = np.array([0.71, 0.0, 0.0]), np.array([1.10, 0.0, 0.14])
     step = float(cfg.gait.step_height)
@@ -334,8 +336,8 @@ def test_on_a_noisy_map_a_swing_ignores_the_noise_but_still_clears_a_hurdle():
     res, sigma = 0.02, 0.02
     xs = np.arange(0.0, 1.6, res)
     truth = np.where((xs >= 1.0) & (xs < 1.06), 0.10, 0.0)[None, :].repeat(40, axis=0)
-    shape = SwingShape.from_config(cfg.controller, np.array([robot.knee_sign["lh"]] * 4),
-                                   robot.foot_radius)
+    shape = SwingShape.from_config(ControllerParams.from_config(cfg, cfg.sim.dt),
+                                   np.array([robot.knee_sign["lh"]] * 4), robot.foot_radius)
     assert shape.noise_sigmas > 0
     s_def, step = shape.apex_s[0], float(cfg.gait.step_height)
     rng = np.random.default_rng(3)
@@ -377,8 +379,8 @@ def test_stance_reach_guard_lowers_the_trunk_just_enough_for_a_foot_left_below()
     cfg = compose_config(["terrain=flat"])
     robot = load_robot(cfg.robot)
     feet = {leg: robot.nominal_feet[leg] + [0.0, 0.0, robot.base_height] for leg in robot.legs}
-    ex = PhaseExecutor(robot, Scenario(cfg).heightmap, gait_from_config(cfg.gait),
-                       cfg.controller, feet)
+    sc = Scenario(cfg)
+    ex = PhaseExecutor(robot, sc.heightmap, gait_from_config(cfg.gait), sc.controller, feet)
     lim, rate = float(cfg.controller.stance_reach), float(cfg.controller.stance_rise_rate)
     com, rot = np.array([0.0, 0.0, robot.com_height]), np.eye(3)
     assert ex._stance_drop(0.0, com, rot, None) == 0.0 and ex.lowered == 0

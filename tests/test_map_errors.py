@@ -11,6 +11,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from locoplan.config import compose_config
+from locoplan.control.params import ControllerParams
 from locoplan.errors import ConfigError
 from locoplan.paths import configs_dir
 from locoplan.perturb.map import INPAINT_RADIUS, MapErrors, PerceivedMap, missing_mask
@@ -312,8 +313,8 @@ def test_contact_normals_on_a_perceived_map_are_the_fitted_plane():
     seen = perceived(truth, seed=2, noise_std=0.01)
     seen.observe(np.array([0.0, 0.0]))
     feet = {leg: np.array([0.3 * i, 0.0, 0.0]) for i, leg in enumerate(("lf", "rf", "lh", "rh"))}
-    ex = PhaseExecutor(load_robot(cfg.robot), truth, gait_from_config(cfg.gait), cfg.controller,
-                       feet)
+    ex = PhaseExecutor(load_robot(cfg.robot), truth, gait_from_config(cfg.gait),
+                       ControllerParams.from_config(cfg, cfg.sim.dt), feet)
     want = np.array([-slope, 0.0, 1.0]) / math.hypot(slope, 1.0)
     np.testing.assert_allclose(ex._normal(np.array([0.5, 0.1])), want, atol=1e-9)
     ex.set_map(seen.heightmap)

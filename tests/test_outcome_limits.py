@@ -73,10 +73,10 @@ def test_every_foot_contact_has_the_terrains_friction(mu):
             assert c.friction[0] == pytest.approx(mu)
     assert touching == feet
     # the controller's cones use the same mu unless configured otherwise
-    ctrl = WholeBodyController(sc.robot, m, cfg.controller, friction=controller_friction(cfg))
+    ctrl = WholeBodyController(sc.robot, m, sc.controller, friction=controller_friction(sc))
     assert ctrl.mu == pytest.approx(mu)
     cfg2 = compose_config(["terrain=flat", "planner=nominal", "controller.friction=0.5"])
-    assert controller_friction(cfg2) == 0.5
+    assert controller_friction(Scenario(cfg2)) == 0.5
 
 
 def test_joint_ranges_are_active_hard_stops(flat):

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from locoplan.checks import check_run_config
 from locoplan.config import compose_config
 from locoplan.errors import ConfigError
 from locoplan.planning.factory import PLANNERS, make_planner
@@ -153,8 +154,8 @@ def test_factory_builds_both_planners():
     _cfg, robot, hm, cm, pl, _gait = setup("flat", "decoupled")
     assert type(pl).__name__ == "DecoupledPlanner"
     c2 = compose_config(["terrain=flat", "planner=coupled"])
-    assert type(make_planner(c2, robot, hm, cm, np.random.default_rng(0))).__name__ \
-        == "CoupledPlanner"
+    pl2 = make_planner(c2, robot, hm, cm, np.random.default_rng(0), check_run_config(c2)[1])
+    assert type(pl2).__name__ == "CoupledPlanner"
 
 
 @pytest.mark.slow
@@ -164,7 +165,7 @@ def test_every_registered_planner_satisfies_the_protocol(name):
     also what the bench and the kernel warm-up call (OptimizingPlanner)."""
     _cfg, robot, hm, cm, _pl, _gait = setup("flat")
     cfg = compose_config(["terrain=flat", f"planner={name}"])
-    pl = make_planner(cfg, robot, hm, cm, np.random.default_rng(0))
+    pl = make_planner(cfg, robot, hm, cm, np.random.default_rng(0), check_run_config(cfg)[1])
     assert isinstance(pl, Planner)
     assert isinstance(pl, OptimizingPlanner) == (name != "nominal")
 
@@ -174,7 +175,7 @@ def test_unknown_planner_name_lists_the_registered_ones():
     _cfg, robot, hm, cm, _pl, _gait = setup("flat")
     cfg = compose_config(["terrain=flat", "planner.name=cupled"])
     with pytest.raises(ConfigError) as err:
-        make_planner(cfg, robot, hm, cm, np.random.default_rng(0))
+        make_planner(cfg, robot, hm, cm, np.random.default_rng(0), check_run_config(cfg)[1])
     msg = str(err.value)
     assert "\n" not in msg and "planner.name 'cupled'" in msg
     for name in ("nominal", "coupled", "decoupled", "decoupled_v1"):

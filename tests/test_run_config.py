@@ -13,7 +13,8 @@ import pytest
 from omegaconf import OmegaConf
 
 from locoplan.checks import check_run_config
-from locoplan.config import compose_config
+from locoplan.config import compose_config, with_values
+from locoplan.control.params import ControllerParams
 from locoplan.errors import ConfigError
 from locoplan.experiment.outcome import ScoringParams
 from locoplan.planning.nominal import NominalParams
@@ -93,7 +94,7 @@ def test_scoring_null_is_a_limit_that_never_ends_a_trial_and_a_margin_of_0():
 
 def test_the_simulators_parameters_are_the_configs_values():
     cfg = compose_config(["terrain=flat", "sim.dt=0.002", "sim.terrain_geoms=false"])
-    p = check_run_config(cfg)
+    p, _ = check_run_config(cfg)
     assert p == SimParams.from_config(cfg)
     assert (p.dt, p.max_time, p.settle_time, p.friction, p.terrain_geoms) == (
         0.002, cfg.sim.max_time, cfg.sim.settle_time, cfg.sim.friction, False)
@@ -140,10 +141,122 @@ def test_plan_with_a_bad_scoring_or_planner_value_is_one_line_exit_2(tmp_path, o
 
 
 @pytest.mark.slow
-def test_a_sweep_with_a_bad_scoring_value_stops_before_writing(tmp_path):
+@pytest.mark.parametrize(("override", "named"), [
+    ("scoring.torque_tolerance_s=-1", r"scoring\.torque_tolerance_s -1"),
+    ("controller.kp_joint=100,-1", r"controller\.kp_joint -1"),  # the grid's second point
+])
+def test_a_sweep_with_a_bad_scoring_or_controller_value_stops_before_writing(tmp_path, override,
+                                                                             named):
     from locoplan.experiment.sweep import run_sweep
 
-    with pytest.raises(ConfigError, match=r"scoring\.torque_tolerance_s -1"):
-        run_sweep(["terrain=flat", "planner=nominal", "scoring.torque_tolerance_s=-1"], "s", 1,
+    with pytest.raises(ConfigError, match=named):
+        run_sweep(["terrain=flat", "planner=nominal", override], "s", 1,
                   out_dir=tmp_path / "s", progress=io.StringIO())
     assert not (tmp_path / "s").exists()
+
+
+CONTROLLER_BAD = [  # one per kind of fault, and each kind of key
+    ("controller.kp_joint=-1", "controller.kp_joint -1: expected a number >= 0"),
+    ("controller.kp_swing=nan", "controller.kp_swing: expected a finite number, got nan"),
+    ("controller.kd_joint=inf", "controller.kd_joint: expected a finite number, got inf"),
+    ("controller.kd_pos=[1,2,3,4]", "controller.kd_pos [1, 2, 3, 4]: expected a list of 3 "
+                                    "numbers >= 0 (x, y, z)"),
+    ("controller.kp_rot=[1,nan,3]", "controller.kp_rot [1, nan, 3]: expected a list of 3"),
+    ("++controller.kp_joitn=100", "controller.kp_joitn: unknown key; known: name, rate, "
+                                  "friction"),
+    ("~controller.kd_swing=20.0", "controller.kd_swing: expected a finite number, got None"),
+    ("controller.fz_min=-1", "controller.fz_min -1: expected a number >= 0 [N]"),
+    ("controller.force_reg=-0.1", "controller.force_reg -0.1: expected a number >= 0"),
+    ("controller.load_ramp=0", "controller.load_ramp 0: expected a positive number [s]"),
+    ("controller.attitude_follow=1.5", "controller.attitude_follow 1.5: expected a fraction "
+                                       "between 0 and 1"),
+    ("controller.late_reach_down=-0.01", "controller.late_reach_down -0.01: expected a number "
+                                         ">= 0 [m]"),
+    ("controller.late_reach_time=-1", "controller.late_reach_time -1: expected a number >= 0"),
+    ("controller.normal_window=0", "controller.normal_window 0: expected a positive number [m]"),
+    ("controller.normal_band=-0.04", "controller.normal_band -0.04: expected a number >= 0"),
+    ("controller.swing_hfe_margin=-0.05", "controller.swing_hfe_margin -0.05: expected a "
+                                          "number >= 0 [rad] or null"),
+    ("controller.apex_window=[0.65,0.35]", "controller.apex_window [0.65, 0.35]: expected "
+                                           "[start, end]"),
+    ("controller.apex_window=[0.0,0.5]", "controller.apex_window [0.0, 0.5]: expected"),
+    ("controller.apex_window=[0.5]", "controller.apex_window [0.5]: expected [start, end]"),
+    ("controller.swing_clearance=-0.03", "controller.swing_clearance -0.03: expected a number"),
+    ("controller.swing_apex_extra=-1", "controller.swing_apex_extra -1: expected a number"),
+    ("controller.swing_noise_sigmas=-3", "controller.swing_noise_sigmas -3: expected a number "
+                                         ">= 0"),
+    ("controller.stance_reach=0", "controller.stance_reach 0: expected a positive number [m] "
+                                  "or null"),
+    ("controller.stance_rise_rate=0", "controller.stance_rise_rate 0: expected a positive"),
+    ("controller.reflex_lift=-0.05", "controller.reflex_lift -0.05: expected a number >= 0"),
+]
+
+
+@pytest.mark.parametrize(("override", "message"), CONTROLLER_BAD,
+                         ids=[b[0] for b in CONTROLLER_BAD])
+def test_a_controller_value_no_trial_can_run_with_is_named(override, message):
+    with pytest.raises(ConfigError) as err:
+        check_run_config(compose_config(["terrain=flat", override]))
+    assert str(err.value).startswith(message), str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_a_controller_value_of_the_wrong_kind_is_named():
+    """What the override's type check lets no command-line value reach (a config file can)."""
+    cfg = compose_config(["terrain=flat"])
+    for key, value, message in (
+            ("servo_loop", "yes", "controller.servo_loop 'yes': expected true or false"),
+            ("kp_pos", 2000.0, "controller.kp_pos 2000.0: expected a list of 3 numbers"),
+            ("kp_swing", True, "controller.kp_swing: expected a finite number, got True"),
+            ("apex_window", "late", "controller.apex_window 'late': expected [start, end]")):
+        with pytest.raises(ConfigError) as err:
+            ControllerParams.from_config(with_values(cfg, **{f"controller.{key}": value}), 0.001)
+        assert str(err.value).startswith(message), str(err.value)
+
+
+def test_the_controllers_parameters_are_the_configs_values():
+    """Every key of configs/controller/wbc.yaml is a field holding its value (vectors as
+    tuples of floats); a nullable key set to null or absent is None."""
+    cfg = compose_config(["terrain=flat", "controller.kp_pos=[1,2,3]",
+                          "controller.stance_reach=null", "controller.friction=0.5",
+                          "~controller.swing_hfe_margin=0.05"])
+    _, p = check_run_config(cfg)
+    assert p == ControllerParams.from_config(cfg, cfg.sim.dt)
+    block = OmegaConf.to_container(cfg.controller)
+    assert isinstance(block, dict) and "swing_hfe_margin" not in block
+    assert sorted(block) == sorted(set(vars(p)) - {"swing_hfe_margin"})
+    for key, value in block.items():
+        got = getattr(p, key)
+        if isinstance(value, list):
+            assert isinstance(got, tuple) and all(type(x) is float for x in got), key
+            assert list(got) == value, key
+        else:
+            assert got == value and type(got) is type(value), key
+    assert p.kp_pos == (1.0, 2.0, 3.0) and p.friction == 0.5
+    assert p.stance_reach is None and p.swing_hfe_margin is None
+    assert p.apex_window == tuple(compose_config([]).controller.apex_window)
+    assert ControllerParams.from_config(with_values(cfg, **{"controller.apex_window": None}),
+                                        0.001).apex_window is None
+    # the cones' mu: the controller's own, or the terrain's when that is null
+    assert p.cone_friction(0.9) == 0.5
+    _, q = check_run_config(compose_config(["terrain=flat"]))
+    assert q.friction is None and q.cone_friction(0.9) == 0.9
+    with pytest.raises(AttributeError):
+        q.kp_joint = 1.0  # type: ignore[misc]  # frozen
+
+
+@pytest.mark.slow  # four plans in subprocesses, ~2 s each
+@pytest.mark.parametrize(("override", "line"), [
+    ("controller.kp_joint=-1", "error: controller.kp_joint -1: expected a number >= 0"),
+    ("controller.kp_pos=[2000,2000]", "error: controller.kp_pos [2000, 2000]: expected a list "
+                                      "of 3 numbers >= 0"),
+    ("++controller.kp_joitn=100", "error: controller.kp_joitn: unknown key; known: name,"),
+    ("controller.kd_swing=nan", "error: controller.kd_swing: expected a finite number, got nan"),
+])
+def test_plan_with_a_bad_controller_value_is_one_line_exit_2(tmp_path, override, line):
+    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", override, "--out", "o"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(line), lines
+    assert list(tmp_path.iterdir()) == []  # nothing written, no hidden staging folder

@@ -16,6 +16,7 @@ from locoplan.control.attitude import (
     plane_attitude,
     rotation,
 )
+from locoplan.control.params import ControllerParams
 from locoplan.control.swing import quintic, swing_reference
 from locoplan.control.wbc import Reference
 from locoplan.planning import support
@@ -32,17 +33,18 @@ def support_height(feet: dict[str, NDArray], xy: NDArray) -> float:
 class PhaseExecutor:
     """Per-leg state and the Reference for a phase. Feet positions are foot *centres* [m]."""
 
-    def __init__(self, robot, heightmap, gait, ccfg, feet_centres: dict[str, NDArray],
-                 stability_margin: float = 0.1) -> None:
+    def __init__(self, robot, heightmap, gait, params: ControllerParams,
+                 feet_centres: dict[str, NDArray], stability_margin: float = 0.1) -> None:
+        """params: the controller's parameters (controller.*, checked)."""
         self.robot = robot
         self.hm = heightmap  # swing clearance and contact normals: the map the robot has
         self.true_map = True  # hm is the terrain itself (no errors.map): exact normals
-        self.normal_window = float(ccfg.normal_window)  # [m] perceived maps' normals (set_map)
-        self.normal_band = float(ccfg.normal_band)  # [m] ...from the nodes this near the foot's
+        self.normal_window = params.normal_window  # [m] perceived maps' normals (set_map)
+        self.normal_band = params.normal_band  # [m] ...from the nodes this near the foot's
         self.gait = gait
         self.r = robot.foot_radius
-        self.fz_max = float(ccfg.fz_max)
-        self.ramp = float(ccfg.load_ramp)
+        self.fz_max = params.fz_max
+        self.ramp = params.load_ramp
         self.feet = {k: np.asarray(v, float).copy() for k, v in feet_centres.items()}
         self.normals = {k: self._normal(v) for k, v in self.feet.items()}
         self.phase: Phase | None = None
@@ -56,37 +58,36 @@ class PhaseExecutor:
         self.s_apex = 0.5  # normalized time of the swing's apex
         # how a swing clears the ground (the planner models the same: horizon.swing_shape)
         self.shape = SwingShape.from_config(
-            ccfg, np.array([robot.knee_sign[leg] for leg in CCW]), robot.foot_radius)
+            params, np.array([robot.knee_sign[leg] for leg in CCW]), robot.foot_radius)
         self.touched_at: float | None = None  # early touch-down time of the swing foot [s]
         # Late touch-down: past the phase end a swing foot keeps reaching down this far [m]
         # over this long [s]; step reflex: a foot that hits something early in its swing lifts
         # this much higher [m] and retries (our choices).
-        self.reach_down = float(ccfg.late_reach_down)
-        self.reach_time = float(ccfg.late_reach_time)
-        self.reflex_lift = float(ccfg.reflex_lift)
+        self.reach_down = params.late_reach_down
+        self.reach_time = params.late_reach_time
+        self.reflex_lift = params.reflex_lift
         self.reflexes = 0
         self.airborne = False
         self._swing_t0 = 0.0
         self._swing_T = 1.0
         # Swing HFE guard: the swing reference is lowered (towards the lower of its lift-off and
         # touch-down heights) where it would turn the leg's HFE nearer than this to its stop.
-        m = ccfg.swing_hfe_margin
+        m = params.swing_hfe_margin
         self.hfe_guard = None if m is None else {
-            leg: robot.hfe_limits[leg] + np.array([float(m), -float(m)]) for leg in robot.legs}
+            leg: robot.hfe_limits[leg] + np.array([m, -m]) for leg in robot.legs}
         self._hip_from_com = {leg: robot.hips[leg] - robot.com_offset for leg in robot.legs}
         self.guarded = 0  # control ticks the guard lowered the swing reference
         # Stance reach guard: the trunk's height reference is lowered where it would stretch a
         # foot on the ground further than this from its HFE joint (None: off); it rises back
         # at most this fast [m/s] (a leg lifting off ends its constraint at once).
-        r = ccfg.stance_reach
-        self.stance_reach = None if r is None else float(r)
-        self.stance_rise = float(ccfg.stance_rise_rate)
+        self.stance_reach = params.stance_reach
+        self.stance_rise = params.stance_rise_rate
         self._drop: float = 0.0
         self._drop_t: float | None = None
         self.lowered = 0  # control ticks the guard lowered the trunk
         # Attitude: follow this fraction of the support plane's roll and pitch, with the
         # flywheel model's acceleration bound for the planner's stability margin.
-        self.attitude_follow = float(ccfg.attitude_follow)
+        self.attitude_follow = params.attitude_follow
         self.acc_max = max_angular_acceleration(robot.inertia, robot.mass, stability_margin)
         self.attitude = AttitudeSpline(0.0, 1.0, np.zeros(2), np.zeros(2), np.zeros(2))
 

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from locoplan.control.force_qp import ForceQP, ForceQPBuilder, QPSolveError, cone_rows
+from locoplan.control.params import ControllerParams
 from locoplan.planning.cart_table import GRAVITY
 
 
@@ -61,34 +62,36 @@ def _as_slice(idx: NDArray) -> NDArray | slice:
 class WholeBodyController:
     """Computes joint torques from the MuJoCo state and a Reference. One per simulation."""
 
-    def __init__(self, robot, m: mujoco.MjModel, ccfg, friction: float | None = None) -> None:
-        """friction: mu of the friction cones [-], or None for ``ccfg.friction``. The trial
-        passes the resolved value: ``controller.friction``, or the terrain's ``sim.friction``
-        when that is null (experiment/trial.py, controller_friction)."""
+    def __init__(self, robot, m: mujoco.MjModel, params: ControllerParams,
+                 friction: float | None = None) -> None:
+        """params: the controller's parameters (controller.*, checked); friction: mu of the
+        friction cones [-], or None for ``params.friction``. The trial passes the resolved
+        value: ``controller.friction``, or the terrain's ``sim.friction`` when that is null
+        (ControllerParams.cone_friction)."""
         self.robot = robot
         self.m = m
         self.legs = robot.legs
         self.idx = robot.leg_index
         self.mass = robot.mass
         self.inertia = robot.inertia
-        self.kp_pos = np.asarray(ccfg.kp_pos, float)
-        self.kd_pos = np.asarray(ccfg.kd_pos, float)
-        self.kp_rot = np.asarray(ccfg.kp_rot, float)
-        self.kd_rot = np.asarray(ccfg.kd_rot, float)
-        self.kp_swing = float(ccfg.kp_swing)
-        self.kd_swing = float(ccfg.kd_swing)
-        self.kp_joint = float(ccfg.kp_joint)
-        self.kd_joint = float(ccfg.kd_joint)
+        self.kp_pos = np.asarray(params.kp_pos, float)
+        self.kd_pos = np.asarray(params.kd_pos, float)
+        self.kp_rot = np.asarray(params.kp_rot, float)
+        self.kd_rot = np.asarray(params.kd_rot, float)
+        self.kp_swing = params.kp_swing
+        self.kd_swing = params.kd_swing
+        self.kp_joint = params.kp_joint
+        self.kd_joint = params.kd_joint
         # True: the joint PD runs at every physics step on the tick's joint references
         # (servo_torque); compute then leaves the tick's command in self.command, and its
         # torque, unclipped, is the tick's start only (record_demand sets demanded)
-        self.servo = bool(ccfg.servo_loop)
-        mu = ccfg.friction if friction is None else friction
+        self.servo = params.servo_loop
+        mu = params.friction if friction is None else friction
         if mu is None:
             raise ValueError("controller.friction is null: pass the terrain's mu as friction=")
         self.mu = float(mu)
-        self.fz_min = float(ccfg.fz_min)
-        self.reg = float(ccfg.force_reg)
+        self.fz_min = params.fz_min
+        self.reg = params.force_reg
         self.wrench_weight = np.array([1.0, 1.0, 1.0, 10.0, 10.0, 10.0])
         self.tau_max = robot.torque_limit
         self.qp = ForceQP()

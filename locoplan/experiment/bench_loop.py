@@ -100,7 +100,7 @@ def bench_loop(sim_seconds: float = 10.0, overrides: tuple[str, ...] = ("terrain
         "sim_time_s": res["sim_time_s"],
         "wall_time_s": wall,
         "real_time_factor": res["sim_time_s"] / wall,
-        "control_rate_hz": float(cfg.controller.rate),
+        "control_rate_hz": sc.controller.rate,
         "ticks": len(ticks),
         "tick_us_p50": float(np.median(tick_us)) if tick_us.size else float("nan"),
         "tick_us_p95": float(np.percentile(tick_us, 95)) if tick_us.size else float("nan"),

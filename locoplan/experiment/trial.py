@@ -56,11 +56,10 @@ def validate_config(cfg, parts: dict | None = None) -> None:
     ScoringParams.from_config(cfg)
 
 
-def controller_friction(cfg) -> float:
+def controller_friction(sc: Scenario) -> float:
     """The friction cones' mu: ``controller.friction``, or the terrain's ``sim.friction`` (the
-    simulator's) when that is null."""
-    mu = cfg.controller.friction
-    return float(cfg.sim.friction if mu is None else mu)
+    simulator's) when that is null (the scenario's checked parameters)."""
+    return sc.controller.cone_friction(sc.sim.friction)
 
 
 def _percentile(xs: list[float], q: float) -> float:
@@ -96,7 +95,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     mu = draw_friction(errs.world, error_rng(seed, "friction"))  # None: sim.friction
     sim = Simulation(robot, hm, sc.sim, sc.rng, friction=mu)
     # The controller's cones keep their configured mu: it does not know a drawn one.
-    ctrl = WholeBodyController(robot, sim.m, cfg.controller, friction=controller_friction(cfg))
+    ctrl = WholeBodyController(robot, sim.m, sc.controller, friction=controller_friction(sc))
     dt = float(cfg.sim.dt)
     n_sub = control_steps(cfg)
     control_dt = n_sub * dt
@@ -112,7 +111,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                     error_rng(seed, "push"))
     obs = sensor.observe(d)
     feet0 = {leg: obs.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
-    ex = PhaseExecutor(robot, hm, gait, cfg.controller, feet0,
+    ex = PhaseExecutor(robot, hm, gait, sc.controller, feet0,
                        float(cfg.planner.stability_margin))
     # its swing clears, and its contact normals come from, the perceived map (the truth itself
     # without errors.map)
@@ -134,7 +133,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     landed = None
     true_feet: dict[str, np.ndarray] = {}  # [m] where each foot truly landed (foot centre)
     # A swing foot touching the ground past this fraction of its swing has landed (our choice).
-    early_frac = float(cfg.controller.early_touchdown)
+    early_frac = sc.controller.early_touchdown
     # Standing phase: a zero-length-swing "stance" reference at the initial CoM.
     stand = Phase(
         index=-1, swing_leg=None, t_start=0.0, duration=settle, com0=com0[:2].copy(),

@@ -16,6 +16,7 @@ from typing import cast
 import numpy as np
 from numpy.typing import NDArray
 
+from locoplan.control.params import ControllerParams
 from locoplan.errors import ConfigError
 from locoplan.planning import cart_table, costs, kernel, support
 from locoplan.planning.gait import Gait
@@ -83,10 +84,12 @@ class CoupledPlanner:
     """
 
     def __init__(self, cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator,
-                 *, free_footholds: bool = True, free_durations: bool | None = None):
-        """free_footholds: the foothold shifts are CMA-ES variables (False: the footholds are
-        fixed before the CoM is planned, the decoupled baseline); free_durations: the phase
-        durations are (None: ``planner.free_durations``)."""
+                 *, controller: ControllerParams, free_footholds: bool = True,
+                 free_durations: bool | None = None):
+        """controller: the run's controller parameters (the model of the executed swing and
+        trunk attitude); free_footholds: the foothold shifts are CMA-ES variables (False: the
+        footholds are fixed before the CoM is planned, the decoupled baseline);
+        free_durations: the phase durations are (None: ``planner.free_durations``)."""
         pc = cfg.planner
         if pc.get("timing") is not None:  # the planner's own nominal timing (decoupled baseline)
             gait = replace(gait, swing_duration=float(pc.timing.swing),
@@ -124,10 +127,10 @@ class CoupledPlanner:
                                   int(pc.stability_samples), self.boxes.foothold,
                                   (float(pc.energy_axes[0]), float(pc.energy_axes[1])),
                                   SwingShape.from_config(
-                                      cfg.controller,
+                                      controller,
                                       np.array([robot.knee_sign[leg] for leg in CCW]),
                                       robot.foot_radius),
-                                  float(pc.leg_clearance), float(cfg.controller.attitude_follow))
+                                  float(pc.leg_clearance), controller.attitude_follow)
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
 

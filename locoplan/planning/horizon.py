@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +21,9 @@ from locoplan.planning import cart_table
 from locoplan.planning.gait import Gait
 from locoplan.planning.plan import PlanState
 from locoplan.planning.variables import Layout
+
+if TYPE_CHECKING:
+    from locoplan.control.params import ControllerParams
 
 CCW = ("lf", "lh", "rh", "rf")  # counter-clockwise order of the feet seen from above
 
@@ -168,13 +172,6 @@ def apex_time(knee_sign: float, window: tuple[float, float] | None) -> float:
     return float(window[0] if knee_sign < 0 else window[1])
 
 
-def apex_window(ccfg) -> tuple[float, float] | None:
-    """controller.apex_window as (lo, hi), or None (mid-swing): read once for the executor and
-    for the planner's model of the executed swing."""
-    aw = ccfg.get("apex_window")
-    return None if aw is None else (float(aw[0]), float(aw[1]))
-
-
 def _quintic_blend(q: NDArray) -> NDArray:
     """control/swing.py's rest-to-rest quintic, on arrays."""
     return q**3 * (10 - 15 * q + 6 * q * q)
@@ -225,13 +222,16 @@ class SwingShape:
     noise_sigmas: float = 0.0
 
     @staticmethod
-    def from_config(ccfg, knee_sign: NDArray, foot_radius: float) -> SwingShape:
-        window = apex_window(ccfg)
+    def from_config(params: ControllerParams, knee_sign: NDArray, foot_radius: float
+                    ) -> SwingShape:
+        """From the controller's parameters (apex_window, swing_clearance, swing_apex_extra,
+        swing_noise_sigmas), for legs with these knee signs (CCW order) and this foot radius."""
+        window = params.apex_window
         options = (0.5,) if window is None else (window[0], 0.5 * (window[0] + window[1]),
                                                  window[1])
         return SwingShape(np.array([apex_time(sg, window) for sg in knee_sign]), options,
-                          float(ccfg.swing_clearance), float(ccfg.swing_apex_extra),
-                          float(foot_radius), float(ccfg.swing_noise_sigmas))
+                          params.swing_clearance, params.swing_apex_extra,
+                          float(foot_radius), params.swing_noise_sigmas)
 
 
 def _required_apex(inner: NDArray, z0: NDArray, z1: NDArray, sa: float, clearance: float,

@@ -11,8 +11,9 @@ bench make on it, and nothing else.
   bench (locoplan/bench.py) and the sweep's kernel warm-up (experiment/warm.py) build and
   evaluate outside ``plan``.
 
-To add a planner: a class with these methods, constructed as
-``Cls(cfg, robot, heightmap, costmap, gait, rng)``, registered in ``factory.PLANNERS`` under its
+To add a planner: a class with these methods, and a constructor
+``(cfg, robot, heightmap, costmap, gait, rng, controller)`` (``controller``: the checked
+:class:`~locoplan.control.params.ControllerParams`) registered in ``factory.PLANNERS`` under its
 ``planner.name``, with a ``configs/planner/<name>.yaml``.
 """
 
