@@ -245,6 +245,21 @@ def test_the_controllers_parameters_are_the_configs_values():
         q.kp_joint = 1.0  # type: ignore[misc]  # frozen
 
 
+def test_a_controller_config_older_than_its_newest_keys_runs_as_it_did():
+    """A trial's config.yaml written before swing_noise_sigmas, stance_reach and
+    stance_rise_rate existed (locoplan show and the video rebuild its scenario): no noise
+    tolerance, no stance reach guard; a stance_reach without its rise rate is named."""
+    old = ["terrain=flat", "~controller.swing_noise_sigmas=3.0", "~controller.stance_reach=0.66",
+           "~controller.stance_rise_rate=0.2"]
+    cfg = compose_config(old)
+    assert not {"swing_noise_sigmas", "stance_reach", "stance_rise_rate"} & set(cfg.controller)
+    _, p = check_run_config(cfg)
+    assert (p.swing_noise_sigmas, p.stance_reach) == (0.0, None)
+    with pytest.raises(ConfigError, match=r"^controller\.stance_rise_rate: expected a finite "
+                                          r"number, got None$"):
+        check_run_config(compose_config(old[:-2] + old[-1:]))
+
+
 @pytest.mark.slow  # four plans in subprocesses, ~2 s each
 @pytest.mark.parametrize(("override", "line"), [
     ("controller.kp_joint=-1", "error: controller.kp_joint -1: expected a number >= 0"),

@@ -50,9 +50,9 @@ class ControllerParams:
     apex_window: tuple[float, float] | None  # apex times in (0, 1), start <= end; None: mid-swing
     swing_clearance: float  # [m] >= 0
     swing_apex_extra: float  # [m] >= 0
-    swing_noise_sigmas: float  # >= 0
+    swing_noise_sigmas: float  # >= 0 (absent: 0)
     stance_reach: float | None  # [m] > 0; None: the stance reach guard is off
-    stance_rise_rate: float  # [m/s] > 0
+    stance_rise_rate: float  # [m/s] > 0 (absent without a stance_reach: inf, unused)
     reflex_lift: float  # [m] >= 0
 
     def cone_friction(self, terrain_mu: float) -> float:
@@ -65,8 +65,10 @@ class ControllerParams:
         """From the run's config (its ``controller`` block) and the physics step ``dt`` [s]
         (sim.dt, checked: SimParams); a one-line ConfigError naming the key for a value no
         trial can run with or a key the block does not have. A key that may be null
-        (friction, swing_hfe_margin, apex_window, stance_reach) is null when absent; every
-        other key must be given."""
+        (friction, swing_hfe_margin, apex_window, stance_reach) is null when absent;
+        swing_noise_sigmas absent is 0 and stance_rise_rate absent, with no stance_reach, inf
+        (unused): configs written before these keys existed ran so; every other key must be
+        given."""
         block = cfg.get("controller")
         if block is None:
             raise ConfigError("controller", "missing: expected the controller group")
@@ -104,6 +106,12 @@ class ControllerParams:
             raise ConfigError(f"controller.servo_loop {servo!r}", "expected true or false")
         margin = block.get("swing_hfe_margin")
         reach = block.get("stance_reach")
+        # keys newer than the configs kept with older trials (locoplan show, the video rebuild
+        # those): absent, what those trials ran with (no noise tolerance, no stance guard)
+        sigmas = 0.0 if "swing_noise_sigmas" not in block else c.non_negative(
+            "swing_noise_sigmas")
+        rise = math.inf if reach is None and "stance_rise_rate" not in block else c.positive(
+            "stance_rise_rate", " [m/s]")
         return cls(
             name=name, rate=rate, friction=friction, fz_min=fz_min, fz_max=fz_max,
             force_reg=c.non_negative("force_reg"), load_ramp=c.positive("load_ramp", " [s]"),
@@ -121,9 +129,9 @@ class ControllerParams:
             apex_window=_apex_window(block),
             swing_clearance=c.non_negative("swing_clearance", " [m]"),
             swing_apex_extra=c.non_negative("swing_apex_extra", " [m]"),
-            swing_noise_sigmas=c.non_negative("swing_noise_sigmas"),
+            swing_noise_sigmas=sigmas,
             stance_reach=None if reach is None else c.positive("stance_reach", " [m] or null"),
-            stance_rise_rate=c.positive("stance_rise_rate", " [m/s]"),
+            stance_rise_rate=rise,
             reflex_lift=c.non_negative("reflex_lift", " [m]"),
         )
 
