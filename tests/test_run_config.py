@@ -1,4 +1,4 @@
-"""sim.*, controller.*, scoring.* and the nominal planner's values that pass the type check but
+"""sim.*, controller.*, scoring.* and the planners' values that pass the type check but
 no trial can run with: each is a one-line error naming the key before anything is built (issue
 11); the typed parameters built from good ones hold the config's values."""
 
@@ -18,6 +18,7 @@ from locoplan.control.params import ControllerParams
 from locoplan.errors import ConfigError
 from locoplan.experiment.outcome import ScoringParams
 from locoplan.planning.nominal import NominalParams
+from locoplan.planning.params import CoupledParams
 from locoplan.sim.mujoco_sim import SimParams
 
 BAD = [
@@ -269,6 +270,159 @@ def test_a_controller_config_older_than_its_newest_keys_runs_as_it_did():
     ("controller.kd_swing=nan", "error: controller.kd_swing: expected a finite number, got nan"),
 ])
 def test_plan_with_a_bad_controller_value_is_one_line_exit_2(tmp_path, override, line):
+    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", override, "--out", "o"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(line), lines
+    assert list(tmp_path.iterdir()) == []  # nothing written, no hidden staging folder
+
+
+COUPLED_CONFIGS = ["coupled", "coupled_fixed_T", "coupled_guess", "coupled_small_box",
+                   "decoupled", "decoupled_v1"]
+"""Every shipped planner config of the CMA-ES planners (configs/planner/, nominal aside)."""
+
+COUPLED_BAD = [  # one per kind of fault, and each kind of key
+    ("planner.horizon=0", "planner.horizon 0: expected a whole number of phases >= 1"),
+    ("planner.stability_margin=-0.1", "planner.stability_margin -0.1: expected a number >= 0 [m]"),
+    ("planner.stability_samples=1", "planner.stability_samples 1: expected a whole number of "
+                                    "CoP samples per phase >= 2"),
+    ("planner.energy_axes=[1]", "planner.energy_axes [1]: expected a list of 2 numbers >= 0"),
+    ("planner.energy_axes=[1,-1]", "planner.energy_axes [1, -1]: expected a list of 2 numbers"),
+    ("planner.bounds.swing_T=[0.9,0.35]", "planner.bounds.swing_T [0.9, 0.35]: expected [min, "
+                                          "max] [s], two numbers with 0 < min < max"),
+    ("planner.bounds.stance_T=[0,0.6]", "planner.bounds.stance_T [0, 0.6]: expected [min, max]"),
+    ("planner.bounds.cop_shift=[0.3,0]", "planner.bounds.cop_shift [0.3, 0]: expected a list of "
+                                         "2 numbers > 0 [m] (x, y half-widths)"),
+    ("planner.bounds.foothold=[0.34]", "planner.bounds.foothold [0.34]: expected a list of 2 "
+                                       "numbers > 0 [m] (x, y sizes)"),
+    ("planner.pendulum_length=[0.64,0.48]", "planner.pendulum_length [0.64, 0.48]: expected "
+                                            "[min, max] [m]"),
+    ("planner.foothold_rule=paperr", "planner.foothold_rule 'paperr': expected one of command, "
+                                     "neutral, paper"),
+    ("planner.foothold_frame=world", "planner.foothold_frame 'world': expected one of "
+                                     "reference, com"),
+    ("planner.cop_variables=shifts", "planner.cop_variables 'shifts': expected one of shift, dcm"),
+    ("planner.foothold_search_step=0", "planner.foothold_search_step 0: expected a positive "
+                                       "number [m]"),
+    ("planner.swing_speed_max=0", "planner.swing_speed_max 0: expected a positive number [m/s]"),
+    ("planner.leg_clearance=-0.01", "planner.leg_clearance -0.01: expected a number >= 0 [m]"),
+    ("planner.terrain_threshold=-1", "planner.terrain_threshold -1: expected a number >= 0"),
+    ("planner.terrain_gain=inf", "planner.terrain_gain: expected a finite number, got inf"),
+    ("~planner.terrain_gain=4.0", "planner.terrain_gain: expected a finite number, got None"),
+    ("planner.weights.terrain=nan", "planner.weights.terrain: expected a finite number, got nan"),
+    ("planner.weights.energy=-1", "planner.weights.energy -1: expected a number >= 0"),
+    ("+planner.weights.velocty=1.0", "planner.weights.velocty: expected a cost term, one of "
+                                     "step_duration, "),
+    ("planner.cma.popsize=1", "planner.cma.popsize 1: expected a whole number of candidates "
+                              ">= 2"),
+    ("planner.cma.sigma0=0", "planner.cma.sigma0 0: expected a positive number"),
+    ("planner.cma.max_iter=-1", "planner.cma.max_iter -1: expected a whole number of "
+                                "generations >= 0"),
+    ("planner.cma.patience=0", "planner.cma.patience 0: expected a whole number of generations "
+                               ">= 1"),
+    ("planner.cma.tol_rel=-1", "planner.cma.tol_rel -1: expected a number >= 0"),
+    ("planner.cma.sigma_groups.cop=0", "planner.cma.sigma_groups.cop 0: expected a positive"),
+    ("++planner.cma.sigma_groups.durration=1", "planner.cma.sigma_groups.durration: expected a "
+                                               "variable group, one of duration, cop, foothold"),
+    ("~planner.cma.sigma_groups.cop=0.05", "planner.cma.sigma_groups.cop: missing: expected a "
+                                           "positive multiplier of sigma0"),
+    ("++planner.horizn=6", "planner.horizn: unknown key; known: name, horizon, free_durations"),
+    ("++planner.bounds.swingT=[1,2]", "planner.bounds.swingT: unknown key; known: swing_T, "
+                                      "stance_T, cop_shift, foothold"),
+    ("++planner.cma.popsiz=3", "planner.cma.popsiz: unknown key; known: popsize, sigma0"),
+]
+
+
+@pytest.mark.parametrize(("override", "message"), COUPLED_BAD, ids=[b[0] for b in COUPLED_BAD])
+def test_a_coupled_planner_value_no_plan_can_be_made_with_is_named(override, message):
+    cfg = compose_config(["terrain=flat", override])
+    with pytest.raises(ConfigError) as err:
+        CoupledParams.from_config(cfg.planner)
+    assert str(err.value).startswith(message), str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_the_decoupled_planners_timing_is_checked():
+    cfg = compose_config(["terrain=flat", "planner=decoupled"])
+    for key, value, message in (
+            ("timing.swing", 0, "planner.timing.swing 0: expected a positive number [s]"),
+            ("timing.stance", float("nan"), "planner.timing.stance: expected a finite number"),
+            ("timing", 0.5, "planner.timing 0.5: expected a mapping {swing, stance} [s] or null"),
+            ("timing", {"swing": 0.5, "stance": 0.2, "stand": 1.0},
+             "planner.timing.stand: unknown key; known: swing, stance")):
+        with pytest.raises(ConfigError) as err:
+            CoupledParams.from_config(with_values(cfg, **{f"planner.{key}": value}).planner)
+        assert str(err.value).startswith(message), str(err.value)
+
+
+def test_a_coupled_planner_value_of_the_wrong_kind_is_named():
+    """What the override's type check lets no command-line value reach (a config file can)."""
+    cfg = compose_config(["terrain=flat"])
+    for key, value, message in (
+            ("name", 3, "planner.name 3: expected a string"),
+            ("horizon", 6.0, "planner.horizon 6.0: expected a whole number of phases >= 1"),
+            ("horizon", True, "planner.horizon True: expected a whole number"),
+            ("free_durations", "yes", "planner.free_durations 'yes': expected true or false"),
+            ("cma.diagonal", 0, "planner.cma.diagonal 0: expected true or false"),
+            ("foothold_rule", 1, "planner.foothold_rule 1: expected one of command"),
+            ("bounds.foothold", 0.3, "planner.bounds.foothold 0.3: expected a list of 2"),
+            ("pendulum_length", "long", "planner.pendulum_length 'long': expected [min, max]"),
+            ("weights", 1.0, "planner.weights 1.0: expected a mapping of step_duration,"),
+            ("bounds", None, "planner.bounds None: expected a mapping of swing_T")):
+        with pytest.raises(ConfigError) as err:
+            CoupledParams.from_config(with_values(cfg, **{f"planner.{key}": value}).planner)
+        assert str(err.value).startswith(message), str(err.value)
+
+
+@pytest.mark.parametrize("name", COUPLED_CONFIGS)
+def test_the_coupled_planners_parameters_are_the_configs_values(name):
+    """Every key of each shipped CMA-ES planner config is a field holding its value (vectors as
+    tuples of floats, bounds as the Boxes, cma as the CMASettings and its sigma groups); a cost
+    term absent from the weights weighs 0 in the planner."""
+    cfg = compose_config(["terrain=flat", f"planner={name}"])
+    p = CoupledParams.from_config(cfg.planner)
+    block = OmegaConf.to_container(cfg.planner)
+    assert isinstance(block, dict)
+    nested = {"timing", "bounds", "weights", "cma"}
+    for key, value in block.items():
+        if key in nested:
+            continue
+        got = getattr(p, key)
+        if isinstance(value, list):
+            assert isinstance(got, tuple) and all(type(x) is float for x in got), key
+            assert list(got) == value, key
+        else:
+            assert got == value and type(got) is type(value), key
+    assert p.timing == (None if block["timing"] is None else
+                        (block["timing"]["swing"], block["timing"]["stance"]))
+    for key, value in block["bounds"].items():
+        got = getattr(p.bounds, key)
+        assert isinstance(got, tuple) and all(type(x) is float for x in got), key
+        assert list(got) == value, key
+    assert dict(p.weights) == block["weights"] and list(p.weights) == list(block["weights"])
+    assert all(type(w) is float for w in p.weights.values())
+    cma = dict(block["cma"])
+    assert dict(p.sigma_groups) == cma.pop("sigma_groups")
+    assert {k: getattr(p.cma, k) for k in cma} == cma
+    assert all(type(getattr(p.cma, k)) is type(v) for k, v in cma.items())
+    with pytest.raises(AttributeError):
+        p.horizon = 1  # type: ignore[misc]  # frozen
+    with pytest.raises(TypeError):
+        p.weights["energy"] = 2.0  # type: ignore[index]  # read-only
+
+
+@pytest.mark.slow  # six plans in subprocesses, ~2 s each
+@pytest.mark.parametrize(("override", "line"), [
+    ("planner.horizon=0", "error: planner.horizon 0: expected a whole number of phases >= 1"),
+    ("planner.bounds.swing_T=[0.9,0.35]", "error: planner.bounds.swing_T [0.9, 0.35]: expected "
+                                          "[min, max]"),
+    ("planner.foothold_rule=paperr", "error: planner.foothold_rule 'paperr': expected one of"),
+    ("planner.weights.terrain=nan", "error: planner.weights.terrain: expected a finite number"),
+    ("planner.cma.sigma0=0", "error: planner.cma.sigma0 0: expected a positive number"),
+    ("++planner.horizn=6", "error: planner.horizn: unknown key; known: name, horizon,"),
+])
+def test_plan_with_a_bad_coupled_planner_value_is_one_line_exit_2(tmp_path, override, line):
     r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", override, "--out", "o"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
     assert r.returncode == 2, r.stderr

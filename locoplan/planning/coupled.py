@@ -17,7 +17,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from locoplan.control.params import ControllerParams
-from locoplan.errors import ConfigError
 from locoplan.planning import cart_table, costs, kernel, support
 from locoplan.planning.gait import Gait
 from locoplan.planning.horizon import (
@@ -28,18 +27,10 @@ from locoplan.planning.horizon import (
     neutral_lead,
     rot2,
 )
-from locoplan.planning.optimizer import CMASettings, minimize
+from locoplan.planning.optimizer import minimize
+from locoplan.planning.params import CoupledParams
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
-from locoplan.planning.variables import Boxes, Layout, make_layout
-
-FOOTHOLD_RULES = ("command", "neutral", "paper")
-"""planner.foothold_rule values (see :class:`~locoplan.planning.horizon.HorizonModel`)."""
-
-FOOTHOLD_FRAMES = ("reference", "com")
-"""planner.foothold_frame: what the foothold shifts df are relative to. 'com': each candidate's
-own rule point (paper.md section 3: a change of timing or CoP moves every later foothold);
-'reference': the rule points of the initial guess's CoM, fixed for the replan, the candidate's
-own rule point bounding the foothold softly (cost term 'region')."""
+from locoplan.planning.variables import Layout, make_layout
 
 
 def _readonly(a: NDArray) -> NDArray:
@@ -83,54 +74,44 @@ class CoupledPlanner:
     trial executes phases[0] and replans at its end.
     """
 
-    def __init__(self, cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator,
-                 *, controller: ControllerParams, free_footholds: bool = True,
-                 free_durations: bool | None = None):
-        """controller: the run's controller parameters (the model of the executed swing and
-        trunk attitude); free_footholds: the foothold shifts are CMA-ES variables (False: the
-        footholds are fixed before the CoM is planned, the decoupled baseline);
-        free_durations: the phase durations are (None: ``planner.free_durations``)."""
-        pc = cfg.planner
-        if pc.get("timing") is not None:  # the planner's own nominal timing (decoupled baseline)
-            gait = replace(gait, swing_duration=float(pc.timing.swing),
-                           stance_duration=float(pc.timing.stance))
+    def __init__(self, params: CoupledParams, robot, heightmap, costmap, gait: Gait,
+                 rng: np.random.Generator, *, controller: ControllerParams,
+                 free_footholds: bool = True, free_durations: bool | None = None):
+        """params: the planner group's checked values (:class:`CoupledParams`, built by the
+        factory); controller: the run's controller parameters (the model of the executed swing
+        and trunk attitude); free_footholds: the foothold shifts are CMA-ES variables (False:
+        the footholds are fixed before the CoM is planned, the decoupled baseline);
+        free_durations: the phase durations are (None: ``params.free_durations``)."""
+        if params.timing is not None:  # the planner's own nominal timing (decoupled baseline)
+            gait = replace(gait, swing_duration=params.timing[0],
+                           stance_duration=params.timing[1])
+        self.params = params
         self.gait, self.hm, self.cm, self.rng = gait, heightmap, costmap, rng
-        self.free_T = bool(pc.free_durations) if free_durations is None else free_durations
+        self.free_T = params.free_durations if free_durations is None else free_durations
         self.free_df = free_footholds
-        self.horizon = int(pc.horizon)
-        self.margin = float(pc.stability_margin)
-        self.boxes = Boxes.from_config(pc.bounds)
-        self.weights = {k: float(v) for k, v in pc.weights.items()}
-        unknown = sorted(set(self.weights) - set(kernel.TERMS))
-        if unknown:
-            raise ConfigError(f"planner.weights.{unknown[0]}",
-                              f"expected a cost term, one of {', '.join(kernel.TERMS)}")
-        self.pendulum = (float(pc.pendulum_length[0]), float(pc.pendulum_length[1]))
-        self.terrain_threshold = float(pc.terrain_threshold)
-        self.terrain_gain = float(pc.terrain_gain)
-        self.settings = CMASettings.from_config(pc.cma)
-        self.search_step = float(pc.foothold_search_step)
-        self.swing_speed_max = float(pc.swing_speed_max)
-        self.sigma_groups = {k: float(v) for k, v in pc.cma.sigma_groups.items()}
-        self.warm_start = bool(pc.warm_start)
-        self.free_start_cop = bool(pc.free_start_cop)
-        self.dcm_variables = str(pc.cop_variables) == "dcm"
-        rule = str(pc.foothold_rule)
-        if rule not in FOOTHOLD_RULES:
-            raise ConfigError(f"planner.foothold_rule '{rule}'",
-                              f"expected one of {', '.join(FOOTHOLD_RULES)}")
-        self.frame = str(pc.foothold_frame)
-        if self.frame not in FOOTHOLD_FRAMES:
-            raise ConfigError(f"planner.foothold_frame '{self.frame}'",
-                              f"expected one of {', '.join(FOOTHOLD_FRAMES)}")
-        self.model = HorizonModel(robot, heightmap, gait, rule, bool(pc.lateral_from_path),
-                                  int(pc.stability_samples), self.boxes.foothold,
-                                  (float(pc.energy_axes[0]), float(pc.energy_axes[1])),
+        self.horizon = params.horizon
+        self.margin = params.stability_margin
+        self.boxes = params.bounds
+        self.weights = dict(params.weights)
+        self.pendulum = params.pendulum_length
+        self.terrain_threshold = params.terrain_threshold
+        self.terrain_gain = params.terrain_gain
+        self.settings = params.cma
+        self.search_step = params.foothold_search_step
+        self.swing_speed_max = params.swing_speed_max
+        self.sigma_groups = dict(params.sigma_groups)
+        self.warm_start = params.warm_start
+        self.free_start_cop = params.free_start_cop
+        self.dcm_variables = params.cop_variables == "dcm"
+        self.frame = params.foothold_frame
+        self.model = HorizonModel(robot, heightmap, gait, params.foothold_rule,
+                                  params.lateral_from_path, params.stability_samples,
+                                  self.boxes.foothold, params.energy_axes,
                                   SwingShape.from_config(
                                       controller,
                                       np.array([robot.knee_sign[leg] for leg in CCW]),
                                       robot.foot_radius),
-                                  float(pc.leg_clearance), controller.attitude_follow)
+                                  params.leg_clearance, controller.attitude_follow)
         self._previous: Problem | None = None
         self._previous_u: NDArray | None = None
         self._grid_cache: tuple[tuple[NDArray, ...], tuple[NDArray, ...]] | None = None

@@ -34,16 +34,17 @@ from locoplan.control.params import ControllerParams
 from locoplan.planning import costs
 from locoplan.planning.coupled import CoupledPlanner, Problem
 from locoplan.planning.horizon import rot2
+from locoplan.planning.params import CoupledParams
 from locoplan.planning.plan import PlanState
 
 
 class DecoupledPlanner(CoupledPlanner):
     """Footholds by a cost-map search, then the CoP by CMA-ES (durations fixed)."""
 
-    def __init__(self, cfg, robot, heightmap, costmap, gait, rng: np.random.Generator, *,
-                 controller: ControllerParams):
+    def __init__(self, params: CoupledParams, robot, heightmap, costmap, gait,
+                 rng: np.random.Generator, *, controller: ControllerParams):
         # footholds and timing are fixed before the CoM is planned
-        super().__init__(cfg, robot, heightmap, costmap, gait, rng, controller=controller,
+        super().__init__(params, robot, heightmap, costmap, gait, rng, controller=controller,
                          free_footholds=False, free_durations=False)
         self._path_origin: tuple[float, np.ndarray] | None = None
 

@@ -27,15 +27,21 @@ def _nominal(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generato
 def _coupled(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator,
              controller: ControllerParams) -> Planner:
     from locoplan.planning.coupled import CoupledPlanner
+    from locoplan.planning.params import CoupledParams
 
-    return CoupledPlanner(cfg, robot, heightmap, costmap, gait, rng, controller=controller)
+    # the planner group's values, checked here, before the scenario's first file is written
+    params = CoupledParams.from_config(cfg.planner)
+    return CoupledPlanner(params, robot, heightmap, costmap, gait, rng, controller=controller)
 
 
 def _decoupled(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Generator,
                controller: ControllerParams) -> Planner:
     from locoplan.planning.decoupled import DecoupledPlanner
+    from locoplan.planning.params import CoupledParams
 
-    return DecoupledPlanner(cfg, robot, heightmap, costmap, gait, rng, controller=controller)
+    # the planner group's values, checked here, before the scenario's first file is written
+    params = CoupledParams.from_config(cfg.planner)
+    return DecoupledPlanner(params, robot, heightmap, costmap, gait, rng, controller=controller)
 
 
 PLANNERS = MappingProxyType({
@@ -46,8 +52,10 @@ PLANNERS = MappingProxyType({
 })
 """Planner name (``planner.name``) -> constructor(cfg, robot, heightmap, costmap, gait, rng,
 controller): ``controller`` the checked controller parameters (the CMA-ES planners model the
-executed swing and trunk attitude with them; checks.check_run_config builds them). The
-constructors import their module when called (the CMA-ES planners load the compiled
+executed swing and trunk attitude with them; checks.check_run_config builds them). Each
+builds its planner's own checked parameters from ``cfg.planner`` (NominalParams, CoupledParams:
+a bad value is a ConfigError naming planner.<key>) and passes those, not the config, to the
+planner. The constructors import their module when called (the CMA-ES planners load the compiled
 objective, which the nominal planner does not need)."""
 
 

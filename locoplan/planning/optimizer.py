@@ -62,18 +62,6 @@ class CMASettings:
     tol_rel: float = 1e-3
     diagonal: bool = False
 
-    @classmethod
-    def from_config(cls, c) -> CMASettings:
-        """From a ``planner.cma`` config block (keys as the attributes)."""
-        return cls(
-            popsize=int(c.popsize),
-            sigma0=float(c.sigma0),
-            max_iter=int(c.max_iter),
-            patience=int(c.patience),
-            tol_rel=float(c.tol_rel),
-            diagonal=bool(c.diagonal),
-        )
-
 
 @dataclass
 class Result:

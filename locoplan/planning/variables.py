@@ -35,16 +35,6 @@ class Boxes:
     cop_shift: tuple[float, float]
     foothold: tuple[float, float]
 
-    @classmethod
-    def from_config(cls, bounds) -> Boxes:
-        """From a ``planner.bounds`` config block (keys as the attributes)."""
-        return cls(
-            swing_T=(float(bounds.swing_T[0]), float(bounds.swing_T[1])),
-            stance_T=(float(bounds.stance_T[0]), float(bounds.stance_T[1])),
-            cop_shift=(float(bounds.cop_shift[0]), float(bounds.cop_shift[1])),
-            foothold=(float(bounds.foothold[0]), float(bounds.foothold[1])),
-        )
-
 
 @dataclass(frozen=True, eq=False)
 class Layout:
