@@ -110,7 +110,7 @@ def plan(
 
         res = _in_fresh_dir(out_dir, work, cfg, to_yaml)
         _warn_holes(res)
-        typer.echo(_summary(res, out_dir, float(cfg.sim.settle_time)))
+        typer.echo(_summary(res, out_dir, scenario.sim.settle_time))
         if video:  # after the trial's files are in out_dir: a failed render leaves them intact
             from locoplan.sim.video import render_trial_video
 

@@ -15,7 +15,7 @@ from omegaconf import OmegaConf
 from locoplan.checks import check_run_config
 from locoplan.config import to_yaml
 from locoplan.perturb.map import PerceivedMap, map_errors
-from locoplan.perturb.world import ErrorParams
+from locoplan.perturb.world import ErrorParams, control_period
 from locoplan.planning.factory import make_planner
 from locoplan.planning.gait import gait_from_config
 from locoplan.robot.model import load_robot
@@ -80,5 +80,5 @@ class Scenario:
         self.gait = gait_from_config(cfg.gait)
         self.planner = make_planner(cfg, self.robot, self.map.heightmap, self.map.costmap,
                                     self.rng, self.controller)
-        self.errors = ErrorParams.from_config(cfg)
+        self.errors = ErrorParams.from_config(cfg, control_period(self.sim, self.controller))
 

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from locoplan.checks import check_run_config
 from locoplan.config import compose_config
 from locoplan.errors import ConfigError
 from locoplan.experiment.trial import Scenario, run_trial
@@ -19,6 +20,8 @@ from locoplan.perturb.world import (
     StateErrorParams,
     StateSensor,
     WorldParams,
+    control_period,
+    control_steps,
     draw_friction,
     error_rng,
 )
@@ -160,11 +163,22 @@ def test_a_torque_step_reaches_the_joints_exactly_k_ticks_later():
     assert np.all(out[:6] == 1.0) and np.all(out[6:] == 10.0)  # commanded at 4, applied at 6
 
 
+@pytest.mark.parametrize(("rate", "dt", "steps"), [(250, 0.001, 4), (500, 0.002, 1),
+                                                   (100, 0.0005, 20)])
+def test_the_control_tick_is_whole_physics_steps_of_the_checked_parameters(rate, dt, steps):
+    """controller.rate and sim.dt as the scenario checked them: steps per tick, and the tick
+    [s] as those steps (not 1 / rate: the physics runs whole steps)."""
+    sim, ctrl = check_run_config(compose_config(["terrain=flat", f"controller.rate={rate}",
+                                                 f"sim.dt={dt}"]))
+    assert control_steps(sim, ctrl) == steps
+    assert control_period(sim, ctrl) == steps * dt
+
+
 @pytest.mark.slow
 def test_a_delay_that_is_not_whole_ticks_is_an_error():
     cfg = compose_config(["terrain=flat", "errors.actuation.delay=0.005"])
     with pytest.raises(ConfigError, match=r"errors.actuation.delay.*whole number"):
-        ErrorParams.from_config(cfg)
+        ErrorParams.from_config(cfg, control_period(*check_run_config(cfg)))
 
 
 def test_the_motor_lag_reaches_63_percent_at_its_time_constant():
@@ -261,7 +275,7 @@ def test_friction_is_drawn_in_its_range_and_simulated(flat):
 def test_bad_error_values_name_the_key(override, key):
     cfg = compose_config(["terrain=flat", override])
     with pytest.raises(ConfigError) as exc:
-        ErrorParams.from_config(cfg)
+        ErrorParams.from_config(cfg, control_period(*check_run_config(cfg)))
     assert exc.value.what == key and "\n" not in str(exc.value)
 
 

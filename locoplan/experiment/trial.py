@@ -96,18 +96,18 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     sim = Simulation(robot, hm, sc.sim, sc.rng, friction=mu)
     # The controller's cones keep their configured mu: it does not know a drawn one.
     ctrl = WholeBodyController(robot, sim.m, sc.controller, friction=controller_friction(sc))
-    dt = float(cfg.sim.dt)
-    n_sub = control_steps(cfg)
+    dt = sc.sim.dt
+    n_sub = control_steps(sc.sim, sc.controller)
     control_dt = n_sub * dt
     monitor = OutcomeMonitor(sim.m, robot, hm, sc.sim, scoring, control_dt=control_dt)
     d = sim.d
-    settle = float(cfg.sim.settle_time)
+    settle = sc.sim.settle_time
     # What the controller and planner read (obs: d itself when errors.state is off); the
     # physics, the outcome monitor, the log and the scores read the truth, d.
     sensor = StateSensor(sim.m, errs.state, error_rng(seed, "state"))
     motors = Actuator(errs.actuation, sim.m.nu, n_sub, dt, robot.torque_limit,
                       error_rng(seed, "actuation"))
-    pushes = Pushes(errs.world, robot.trunk_body, settle, float(cfg.sim.max_time), control_dt,
+    pushes = Pushes(errs.world, robot.trunk_body, settle, sc.sim.max_time, control_dt,
                     error_rng(seed, "push"))
     obs = sensor.observe(d)
     feet0 = {leg: obs.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}

@@ -24,12 +24,17 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from locoplan.errors import ConfigError
+
+if TYPE_CHECKING:
+    from locoplan.control.params import ControllerParams
+    from locoplan.sim.mujoco_sim import SimParams
 
 STREAMS = {"state": 1, "actuation": 2, "push": 3, "friction": 4}
 """The generator stream of each model: ``default_rng([seed, 13, STREAMS[name]])``."""
@@ -199,26 +204,26 @@ class ErrorParams:
     world: WorldParams
 
     @classmethod
-    def from_config(cls, cfg) -> ErrorParams:
+    def from_config(cls, cfg, control_dt: float) -> ErrorParams:
         """Read and check ``cfg.errors.{state,actuation,world}`` (a missing block or key: off);
-        the delay must be whole control ticks of ``cfg.controller.rate``."""
+        the delay must be whole control ticks of ``control_dt`` [s] (:func:`control_period`)."""
         errors = cfg.get("errors") or {}
         out = cls(StateErrorParams.from_block(errors.get("state") or {}),
                   ActuationParams.from_block(errors.get("actuation") or {}),
                   WorldParams.from_block(errors.get("world") or {}))
-        out.actuation.delay_ticks(control_period(cfg))
+        out.actuation.delay_ticks(control_dt)
         return out
 
 
-def control_steps(cfg) -> int:
-    """Physics steps per control tick (the trial loop's; locoplan/checks.py makes sure the
-    control period is a whole number of them)."""
-    return max(1, round(1.0 / (float(cfg.controller.rate) * float(cfg.sim.dt))))
+def control_steps(sim: SimParams, controller: ControllerParams) -> int:
+    """Physics steps per control tick (the trial loop's), from the checked parameters
+    (ControllerParams.from_config makes sure the control period is a whole number of them)."""
+    return max(1, round(1.0 / (controller.rate * sim.dt)))
 
 
-def control_period(cfg) -> float:
+def control_period(sim: SimParams, controller: ControllerParams) -> float:
     """[s] one control tick: a whole number of physics steps (as the trial loop runs it)."""
-    return control_steps(cfg) * float(cfg.sim.dt)
+    return control_steps(sim, controller) * sim.dt
 
 
 # -- state -----------------------------------------------------------------------------------
