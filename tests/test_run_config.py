@@ -429,3 +429,14 @@ def test_plan_with_a_bad_coupled_planner_value_is_one_line_exit_2(tmp_path, over
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(line), lines
     assert list(tmp_path.iterdir()) == []  # nothing written, no hidden staging folder
+
+
+@pytest.mark.slow
+def test_a_sweep_with_a_bad_coupled_planner_value_stops_before_writing(tmp_path):
+    """The grid's second point: every point's planner parameters are built before any runs."""
+    from locoplan.experiment.sweep import run_sweep
+
+    with pytest.raises(ConfigError, match=r"^planner\.cma\.sigma0 0: expected a positive"):
+        run_sweep(["terrain=flat", "planner.cma.sigma0=1.0,0"], "s", 1,
+                  out_dir=tmp_path / "s", progress=io.StringIO())
+    assert not (tmp_path / "s").exists()
