@@ -1,5 +1,5 @@
 name: hard_hurdles
-started: '2026-12-18T18:58:16+00:00'
+started: '2026-12-21T13:51:08+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=hurdle
@@ -25,14 +25,14 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 7bc54f7799f13b95e4137c82e9db1b8247a68b56
+  commit: befeb73fe92a88a38097216cf5b457365967017c
   dirty: false
 versions:
   python: 3.11.7
   locoplan: 0.1.0
   numpy: 2.4.6
   scipy: 1.17.1
-  mujoco: 4.1.0
+  mujoco: 4.2.0
   pin: 4.1.0
   cma: 4.6.0
   piqp: 0.7.0
@@ -203,6 +203,9 @@ base_config:
     - 0.65
     swing_clearance: 0.03
     swing_apex_extra: 0.15
+    swing_noise_sigmas: 3.0
+    stance_reach: 0.66
+    stance_rise_rate: 0.2
     reflex_lift: 0.05
   errors:
     map:
