@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow  # closed-loop trials over terrain, ~6 s each
 @pytest.mark.parametrize("overrides", [
     [],                                   # the default scenario: coupled on paper_stones
     ["terrain=gap"],                      # a 25 cm gap
-    # stairs up and down, the limits recorded, not scored (strict scoring: 0/20 up, README
+    # stairs up and down, the limits recorded, not scored (strict scoring: 6/20 up, README
     # 'Results'); before the leg-terrain terms the trunk rolled over on the way down
     ["terrain=stairs", "terrain.direction=up_down"],
     ["terrain=gap", "terrain.far_side=-0.12"],   # seed 1 lost a front foot over the near rim
