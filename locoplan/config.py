@@ -177,16 +177,48 @@ class ComposeCache:
     a point whose overrides differ from another's in values only (``planner.x=1``) costs no
     Hydra composition (compose_config applies the values to a copy of the group composition,
     as Hydra applies them). Valid while the config files do not change (one sweep's
-    planning)."""
+    planning); ``check_files=True`` makes it valid across edits too: the key then holds a
+    digest of every config file's path and contents (about 2 ms for the shipped configs),
+    and :func:`compose_config` keeps one such cache for the calls given none (a process that
+    composes many configs, as the tests do, pays for each group composition once)."""
 
-    def __init__(self) -> None:
+    def __init__(self, check_files: bool = False) -> None:
         self._bases: dict[tuple[Any, ...], tuple[DictConfig, dict[str, Any]]] = {}
+        self.check_files = check_files
 
     def base(self, group_ov: Sequence[str], dirs: Sequence[Path]) -> tuple[DictConfig, dict]:
-        key = (tuple(group_ov), tuple(str(d) for d in dirs))
+        key: tuple[Any, ...] = (tuple(group_ov), tuple(str(d) for d in dirs))
+        if self.check_files:
+            key += (_files_signature(dirs),)
         if key not in self._bases:
+            if self.check_files and len(self._bases) >= _MAX_BASES:
+                self._bases.clear()  # a bound on a long-lived process's memory
             self._bases[key] = _compose_base(group_ov, dirs)
         return self._bases[key]
+
+
+_MAX_BASES = 256
+"""Group compositions the process-wide cache keeps before it starts again (each ~50 kB)."""
+
+
+def _files_signature(dirs: Sequence[Path]) -> str:
+    """A digest of every file below the config folders: names and contents (a modification
+    time can stay the same over two quick edits)."""
+    import hashlib
+
+    h = hashlib.blake2b(digest_size=16)
+    for root in dirs:
+        for p in sorted(root.rglob("*")):
+            try:
+                data = p.read_bytes() if p.is_file() else None
+            except OSError:  # removed meanwhile, or unreadable: Hydra will say so
+                data = None
+            if data is not None:
+                h.update(str(p).encode() + b"\0" + len(data).to_bytes(8, "little") + data)
+    return h.hexdigest()
+
+
+_PROCESS_CACHE = ComposeCache(check_files=True)
 
 
 def _compose_base(group_ov: Sequence[str], dirs: Sequence[Path]) -> tuple[DictConfig, dict]:
@@ -227,7 +259,8 @@ def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True,
     is a number. The result is read-only. For an image terrain, ``terrain.path`` is resolved to
     the file and its sidecar merged; ``terrain_file=False`` skips that (a sweep's base config,
     whose ``terrain.path`` is swept, has no file yet). ``cache``: reuse the Hydra compositions
-    of the config-group overrides across calls (:class:`ComposeCache`; the same config).
+    of the config-group overrides across calls (:class:`ComposeCache`; the same config);
+    without one, a process-wide cache that checks the config files is used.
     """
     overrides = [str(o) for o in overrides]
     for o in overrides:
@@ -238,8 +271,7 @@ def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True,
     groups = _group_names(dirs)
     group_ov = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") in groups]
     value_ov = [o for o in overrides if o not in group_ov]
-    base, choices = cache.base(group_ov, dirs) if cache is not None else _compose_base(
-        group_ov, dirs)
+    base, choices = (cache if cache is not None else _PROCESS_CACHE).base(group_ov, dirs)
     _check_keys_exist(base, choices, value_ov)
     # the group composition with the values applied: one Hydra composition, not a second one
     # of all the overrides (which gives the same config; it remains for what _apply_values

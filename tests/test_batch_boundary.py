@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 PACKAGE = Path(__file__).resolve().parents[1] / "locoplan"
 ROBOT_SIDE = ("robot", "planning", "control", "sim", "terrain", "perturb", "scenario",
               "experiment", "checks", "bench", "cli")
@@ -47,6 +49,7 @@ def test_the_boundary_check_sees_a_robot_import():
         "locoplan.terrain"}
 
 
+@pytest.mark.slow  # a subprocess importing the engine
 def test_importing_the_whole_engine_loads_no_robot_code():
     mods = [f"locoplan.batch.{p.stem}" for p in sorted((PACKAGE / "batch").glob("*.py"))
             if p.stem != "__init__"]

@@ -109,3 +109,18 @@ def test_a_missing_terrain_file_lists_the_places_tried(tmp_path, monkeypatch):
     msg = str(e.value)
     for d in (tmp_path, tmp_path / "terrains", terrains_dir().resolve()):
         assert str(d / "nothere.png") in msg
+
+
+def test_a_config_file_edited_between_two_compositions_is_read_again(tmp_path, monkeypatch):
+    """compose_config keeps each group composition for the process (the tests compose hundreds
+    of configs); an edit of a config file, even one that keeps its size, is composed anew."""
+    monkeypatch.delenv(CONFIG_DIR_ENV, raising=False)
+    monkeypatch.chdir(tmp_path)
+    _my_gap(tmp_path / "configs", 0.123)
+    assert compose_config(["terrain=mygap"]).terrain.gap_width == 0.123
+    assert compose_config(["terrain=mygap", "seed=1"]).terrain.gap_width == 0.123
+    _my_gap(tmp_path / "configs", 0.321)  # the same size, at once
+    assert compose_config(["terrain=mygap"]).terrain.gap_width == 0.321
+    (tmp_path / "configs" / "terrain" / "mygap.yaml").unlink()
+    with pytest.raises(ConfigError, match="mygap"):
+        compose_config(["terrain=mygap"])

@@ -321,6 +321,7 @@ def test_the_leg_term_sees_a_riser_edge_that_crosses_the_shank_between_its_point
     assert seen >= 3  # the poses above do cut the edge
 
 
+@pytest.mark.slow
 def test_on_a_noisy_map_a_swing_ignores_the_noise_but_still_clears_a_hurdle():
     """The truth is flat ground and then a 10 cm hurdle; the map the planner reads carries 2 cm
     of per-cell noise (HeightMap.noise_std, as errors.map makes it). Across 200 seeded noise

@@ -29,6 +29,7 @@ def _same(path: Path) -> None:
     assert OmegaConf.is_readonly(got) and OmegaConf.is_struct(got)
 
 
+@pytest.mark.slow
 def test_every_shipped_config_file_reads_as_omegaconf_reads_it():
     files = [p for d in config_dirs() for p in sorted(Path(d).rglob("*.yaml"))]
     assert len(files) > 10
@@ -39,6 +40,7 @@ def test_every_shipped_config_file_reads_as_omegaconf_reads_it():
 
 @pytest.mark.parametrize("overrides", [[], ["terrain=stairs", "seed=3"],
                                        ["planner=decoupled", "errors.map.noise_std=0.02"]])
+@pytest.mark.slow
 def test_a_composed_config_reads_back_as_omegaconf_reads_it(tmp_path, overrides):
     path = tmp_path / "config.yaml"
     path.write_text(to_yaml(compose_config(overrides)), encoding="utf-8")

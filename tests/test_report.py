@@ -106,6 +106,7 @@ def test_report_files_and_the_coupled_versus_decoupled_comparison(tmp_path):
     assert "`00000000000" in text  # the error and timeout trials are listed
 
 
+@pytest.mark.slow
 def test_report_with_a_single_planner_and_no_numeric_key(tmp_path):
     recs = [_rec(i, "coupled", "flat", i % 2 == 0, "reached_goal" if i % 2 == 0 else "fell",
                  0.1, p50=1, p95=2, rtf=1) for i in range(4)]

@@ -123,6 +123,7 @@ def test_presets_describe_the_two_sweeps_of_the_issue():
     assert "terrain=gap" in gaps.overrides
 
 
+@pytest.mark.slow
 def test_a_second_writer_of_a_running_sweep_is_refused(configs, tmp_path):
     """--resume on a folder another sweep is writing right now: refused in one line (it had run
     every trial twice into the same folders); the lock goes with its holder."""

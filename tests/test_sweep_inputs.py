@@ -54,6 +54,7 @@ def test_a_trial_functions_own_checks_run_on_every_point(cli, tmp_path, monkeypa
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.slow
 def test_image_terrains_are_swept_by_path_each_with_its_sidecar(cli, tmp_path):
     a, b = _image(tmp_path / "a.png", 0.1), _image(tmp_path / "b.png", 0.2)
     out = tmp_path / "img"

@@ -102,6 +102,7 @@ def test_the_touchdowns_logged_are_where_the_feet_were_then(kept):
         assert abs(pos[2]) < 0.01  # flat ground at z = 0
 
 
+@pytest.mark.slow
 def test_the_zoomed_window_holds_the_walked_path_and_the_end(kept, scene):
     data = load_trial_data(kept)
     hm = scene.heightmap
@@ -180,6 +181,7 @@ def test_a_seen_map_is_drawn_as_a_panel_beside_the_true_one():
     assert len(titles) == 2 and titles[1].startswith("map the planner saw")
 
 
+@pytest.mark.slow
 def test_show_needs_the_trial_files_one_line_exit_2(kept, tmp_path):
     from locoplan.cli import app
 
