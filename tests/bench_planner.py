@@ -17,7 +17,7 @@ from locoplan.planning.rollout import build, start_state
 def test_replan_stepping_stones(benchmark, planner):
     cfg = compose_config(["terrain=stepping_stones", f"planner={planner}", "seed=0"])
     robot, hm, _cm, pl, gait, _rng = build(cfg)
-    st = start_state(robot, hm, gait, pl.margin)
+    st = start_state(robot, hm, gait, pl.stability_margin)
     for _ in range(8):  # walk onto the stones
         st = replace(pl.plan(st).next_state(), lateral_ref=float(hm.start[1]))
     plan = benchmark(pl.plan, st)

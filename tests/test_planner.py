@@ -26,7 +26,7 @@ def setup(terrain: str, planner: str = "coupled", seed: int = 0, *over: str):
 
 def walking_state(pl, hm, robot, gait, phases: int = 4):
     """A mid-walk state: a few replans from the start, the state following the plan."""
-    st = start_state(robot, hm, gait, pl.margin)
+    st = start_state(robot, hm, gait, pl.stability_margin)
     for _ in range(phases):
         st = replace(pl.plan(st).next_state(), lateral_ref=float(hm.start[1]))
     return st
@@ -84,7 +84,8 @@ def test_planned_velocity_matches_the_command_on_flat_ground(planner, velocity):
 def test_every_in_bounds_candidate_has_a_finite_cost(planner):
     _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones", planner)
     rng = np.random.default_rng(5)
-    for st in (start_state(robot, hm, gait, pl.margin), walking_state(pl, hm, robot, gait, 2)):
+    for st in (start_state(robot, hm, gait, pl.stability_margin),
+               walking_state(pl, hm, robot, gait, 2)):
         pb = pl.problem(st)
         z = rng.uniform(0.0, 10.0, (400, pb.layout.n_free))
         z[:8] = np.repeat([[0.0], [10.0]], 4, axis=0)  # box corners
@@ -101,7 +102,7 @@ def test_every_in_bounds_candidate_has_a_finite_cost(planner):
 def test_same_seed_gives_the_same_plan(planner):
     def plans(seed):
         _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones", planner, seed)
-        st = start_state(robot, hm, gait, pl.margin)
+        st = start_state(robot, hm, gait, pl.stability_margin)
         out = []
         for _ in range(3):
             p = pl.plan(st)
@@ -186,7 +187,7 @@ def test_unknown_planner_name_lists_the_registered_ones():
 def test_first_plan_frees_the_start_cop_only_when_asked():
     """The first-plan branch is explicit: problem(first=...) overrides the planner's record."""
     _cfg, robot, hm, _cm, pl, gait = setup("flat")
-    st = start_state(robot, hm, gait, pl.margin)
+    st = start_state(robot, hm, gait, pl.stability_margin)
     assert not pl.planned and pl.problem(st).layout.cop0_idx is not None
     assert pl.problem(st, first=False).layout.cop0_idx is None
     pl.plan(st)

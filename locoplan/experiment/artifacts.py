@@ -77,7 +77,7 @@ def _plan_and_pictures(cfg, out_dir: Path, res: dict, scenario) -> None:
     # the numbers as trial.json and plan.json hold them (NaN as null), as show reads them
     data = TrialData(json.loads(to_json(trial_json(res))), json.loads(plan_text), traj)
     write_trial_pictures(out_dir, data, scenario.heightmap, scenario.costmap,
-                         fall_angle=float(cfg.sim.fall_angle), seen_map=load_seen_map(out_dir))
+                         fall_angle=scenario.sim.fall_angle, seen_map=load_seen_map(out_dir))
 
 
 keep_trial_files.files = ("plan.json", *PICTURES)  # type: ignore[attr-defined]

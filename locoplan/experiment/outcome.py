@@ -103,9 +103,7 @@ class OutcomeMonitor:
                  scoring: ScoringParams | None = None, control_dt: float | None = None) -> None:
         self.robot = robot
         self.hm = heightmap
-        self.fall_height = sim.fall_height
-        self.fall_angle = sim.fall_angle
-        self.max_time = sim.max_time
+        self.sim = sim
         self.terrain = terrain_geoms(m)  # the hfield, or the blocks (sim.terrain_geoms)
         # Geom ids of the scene (the terrain shifts the robot's): look the feet up by name.
         self.feet = {
@@ -140,15 +138,8 @@ class OutcomeMonitor:
         # the knee: origin of the KFE joint's body (the hinge axis passes through it)
         self._knee_body = m.jnt_bodyid[jids[2::3]]
         # Without scoring nothing but the fall, gap, goal and timeout ends a trial.
-        sc = scoring if scoring is not None else ScoringParams()
+        self.scoring = scoring if scoring is not None else ScoringParams()
         self.tau_limit = float(robot.torque_limit)
-        self.torque_tol = sc.torque_tolerance_s
-        self.range_tol = sc.joint_range_tolerance
-        self.speed_limit = sc.joint_speed_limit
-        self.speed_tol = sc.joint_speed_tolerance
-        self.shank_tol = sc.shank_contact_tolerance_s
-        self.knee_radius = sc.knee_radius
-        self.drop_tol = sc.foot_drop_tolerance
         # [m] per foot geom: the lowest ground it should touch (set_foot_reference); none yet
         self._foot_ref: dict[int, float] = {}
         self._geom_of = {leg: g for g, leg in self.feet.items()}
@@ -200,7 +191,7 @@ class OutcomeMonitor:
             j = int(np.argmax(self._over_ticks))
             n = int(self._over_ticks[j])
             self.max_overrun_ticks = max(self.max_overrun_ticks, n)
-            if n * self.dt > self.torque_tol + 1e-9:
+            if n * self.dt > self.scoring.torque_tolerance_s + 1e-9:
                 self.detail = (f"{self.joint_names[j]} demanded {tau[self._act][j]:.1f} N m, "
                                f"beyond the {self.tau_limit:g} N m limit for {n * self.dt:.3f} s "
                                f"at t={t:.2f} s")
@@ -210,16 +201,16 @@ class OutcomeMonitor:
         speed = np.abs(d.qvel[self._dadr])
         j = int(np.argmax(excess))
         self.max_range_excess = max(self.max_range_excess, float(excess[j]))
-        if excess[j] > self.range_tol:
+        if excess[j] > self.scoring.joint_range_tolerance:
             self.detail = (f"{self.joint_names[j]} at {q[j]:.3f} rad, {excess[j]:.3f} rad past "
                            f"its range [{self._lo[j]:.3f}, {self._hi[j]:.3f}] rad at t={t:.2f} s")
             return Reason.JOINT_LIMIT
         j = int(np.argmax(speed))
         self.max_speed = max(self.max_speed, float(speed[j]))
-        if speed[j] > self.speed_limit + self.speed_tol:
+        limit, tol = self.scoring.joint_speed_limit, self.scoring.joint_speed_tolerance
+        if speed[j] > limit + tol:
             self.detail = (f"{self.joint_names[j]} at {d.qvel[self._dadr][j]:.1f} rad/s, beyond "
-                           f"the {self.speed_limit:g} rad/s speed limit (+{self.speed_tol:g} "
-                           f"tolerated) at t={t:.2f} s")
+                           f"the {limit:g} rad/s speed limit (+{tol:g} tolerated) at t={t:.2f} s")
             return Reason.JOINT_LIMIT
         return None
 
@@ -245,7 +236,7 @@ class OutcomeMonitor:
             leg = self.shanks.get(other, self.thighs.get(other))
             if leg is not None and not knee_now:
                 knee = d.xpos[self._knee_body[leg]]
-                knee_now = float(np.linalg.norm(c.pos[i] - knee)) < self.knee_radius
+                knee_now = float(np.linalg.norm(c.pos[i] - knee)) < self.scoring.knee_radius
             if other in self.shanks:
                 leg = self.shanks[other]
                 if self.first_shank_contact is None:
@@ -260,7 +251,8 @@ class OutcomeMonitor:
                 z = c.pos[i][2]
                 if hole is not None and z < hole:
                     gap_hit = i
-                elif other in self._foot_ref and z < self._foot_ref[other] - self.drop_tol:
+                elif (other in self._foot_ref
+                      and z < self._foot_ref[other] - self.scoring.foot_drop_tolerance):
                     gap_hit = i
                     drop = self._foot_ref[other] - z
         self._shank_ticks = np.where(shank_now, self._shank_ticks + 1, 0)
@@ -276,10 +268,10 @@ class OutcomeMonitor:
         R = d.xmat[tb]  # row-major 3 x 3
         roll = math.atan2(R[7], R[8])
         pitch = -math.asin(min(max(R[6], -1.0), 1.0))
-        if base[2] - ground < self.fall_height:
+        if base[2] - ground < self.sim.fall_height:
             self.detail = f"trunk {base[2] - ground:.3f} m above the ground at x={base[0]:.2f} m"
             return Reason.FELL
-        if max(abs(roll), abs(pitch)) > self.fall_angle:
+        if max(abs(roll), abs(pitch)) > self.sim.fall_angle:
             self.detail = f"roll {roll:.2f} rad, pitch {pitch:.2f} rad at x={base[0]:.2f} m"
             return Reason.FELL
         if body_hit is not None:
@@ -289,7 +281,7 @@ class OutcomeMonitor:
             self.detail = f"{name} touched the ground at x={c.pos[body_hit][0]:.2f} m"
             return Reason.FELL
         leg = int(np.argmax(self._shank_ticks))
-        if self._shank_ticks[leg] * self.dt > self.shank_tol + 1e-9:
+        if self._shank_ticks[leg] * self.dt > self.scoring.shank_contact_tolerance_s + 1e-9:
             self.detail = (f"{self.robot.legs[leg]} shank on the ground for "
                            f"{self._shank_ticks[leg] * self.dt:.2f} s at t={d.time:.2f} s")
             return Reason.FELL
@@ -302,8 +294,8 @@ class OutcomeMonitor:
                 self.detail += (f", {drop:.2f} m below its lift-off ground or planned foothold "
                                 f"(z {self._foot_ref[g]:.2f} m): slid down a wall")
             return Reason.STEPPED_IN_GAP
-        if d.time >= self.max_time:
-            self.detail = f"{self.max_time:.0f} s without reaching the goal"
+        if d.time >= self.sim.max_time:
+            self.detail = f"{self.sim.max_time:.0f} s without reaching the goal"
             return Reason.TIMEOUT
         return None
 

@@ -461,13 +461,13 @@ def show_trial(folder: Path, out: Path | None = None) -> list[Path]:
     try:
         cfg = load_yaml(str(cfg_path))
         sc = Scenario(cfg)
-        fall = float(cfg.sim.fall_angle)
     except LocoplanError as exc:
         raise LocoplanError(f"{cfg_path}: {exc.what}", exc.message) from None
     except Exception as exc:  # noqa: BLE001 - a config of another version or hand-edited
         msg = " ".join(f"{type(exc).__name__}: {exc}".split())
         raise LocoplanError(str(cfg_path), f"cannot rebuild the trial's scenario: {msg}") from None
     out_dir = folder if out is None else Path(out)
-    return write_trial_pictures(out_dir, data, sc.heightmap, sc.costmap, fall_angle=fall,
+    return write_trial_pictures(out_dir, data, sc.heightmap, sc.costmap,
+                                fall_angle=sc.sim.fall_angle,
                                 seen_map=load_seen_map(folder))
 

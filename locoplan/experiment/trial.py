@@ -112,7 +112,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     obs = sensor.observe(d)
     feet0 = {leg: obs.site_xpos[robot.leg_index[leg].site].copy() for leg in robot.legs}
     ex = PhaseExecutor(robot, hm, gait, sc.controller, feet0,
-                       float(cfg.planner.stability_margin))
+                       sc.planner.stability_margin)
     # its swing clears, and its contact normals come from, the perceived map (the truth itself
     # without errors.map)
     ex.set_map(seen.heightmap, true_map=seen.heightmap is hm)
@@ -142,7 +142,7 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         stance={k: v - [0, 0, robot.foot_radius] for k, v in feet0.items()},
     )
     ex.start_phase(stand, None)
-    ex.shift_to = first_support_point(gait, stand.stance, float(cfg.planner.stability_margin))
+    ex.shift_to = first_support_point(gait, stand.stance, sc.planner.stability_margin)
     phase_end = settle
     cop = ex.shift_to.copy()
     k_next = 0

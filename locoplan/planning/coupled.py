@@ -27,7 +27,7 @@ from locoplan.planning.horizon import (
     neutral_lead,
     rot2,
 )
-from locoplan.planning.optimizer import minimize
+from locoplan.planning.optimizer import CMASettings, minimize
 from locoplan.planning.params import CoupledParams
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Layout, make_layout
@@ -89,24 +89,9 @@ class CoupledPlanner:
         self.gait, self.hm, self.cm, self.rng = gait, heightmap, costmap, rng
         self.free_T = params.free_durations if free_durations is None else free_durations
         self.free_df = free_footholds
-        self.horizon = params.horizon
-        self.margin = params.stability_margin
-        self.boxes = params.bounds
-        self.weights = dict(params.weights)
-        self.pendulum = params.pendulum_length
-        self.terrain_threshold = params.terrain_threshold
-        self.terrain_gain = params.terrain_gain
-        self.settings = params.cma
-        self.search_step = params.foothold_search_step
-        self.swing_speed_max = params.swing_speed_max
-        self.sigma_groups = dict(params.sigma_groups)
-        self.warm_start = params.warm_start
-        self.free_start_cop = params.free_start_cop
-        self.dcm_variables = params.cop_variables == "dcm"
-        self.frame = params.foothold_frame
         self.model = HorizonModel(robot, heightmap, gait, params.foothold_rule,
                                   params.lateral_from_path, params.stability_samples,
-                                  self.boxes.foothold, params.energy_axes,
+                                  params.bounds.foothold, params.energy_axes,
                                   SwingShape.from_config(
                                       controller,
                                       np.array([robot.knee_sign[leg] for leg in CCW]),
@@ -120,6 +105,16 @@ class CoupledPlanner:
         """Plan on these maps from the next replan on (a rebuilt perceived map, errors.map)."""
         self.hm, self.cm = heightmap, costmap
         self.model.set_map(heightmap)
+
+    @property
+    def settings(self) -> CMASettings:
+        """The CMA-ES settings of a replan (``planner.cma``)."""
+        return self.params.cma
+
+    @property
+    def stability_margin(self) -> float:
+        """[m] how far inside the support polygon the CoP is kept (``planner.stability_margin``)."""
+        return self.params.stability_margin
 
     # ------------------------------------------------------------------ objective
     def terms(self, traj: Trajectory, pb: Problem) -> dict[str, NDArray]:
@@ -142,19 +137,19 @@ class CoupledPlanner:
                                        traj.t_end[:, -1], v_des),
             "energy": costs.com_energy(energy),
             "terrain": costs.terrain(self.cm.cost(fh[..., 0], fh[..., 1]), hole,
-                                     self.terrain_threshold, self.terrain_gain),
+                                     self.params.terrain_threshold, self.params.terrain_gain),
             "holes": costs.holes(hole),
-            "stability": costs.stability(cop_margin, self.margin),
-            "pendulum": costs.pendulum(pend_length, *self.pendulum),
-            "capture": costs.capture(dcm_margin, self.margin),
+            "stability": costs.stability(cop_margin, self.params.stability_margin),
+            "pendulum": costs.pendulum(pend_length, *self.params.pendulum_length),
+            "capture": costs.capture(dcm_margin, self.params.stability_margin),
             "region": costs.region(traj.region),
             "reach": costs.reach(reach, self.model.leg_reach, hfe_out, swing_hfe),
-            "swing_speed": costs.swing_speed(swing_speed, self.swing_speed_max),
+            "swing_speed": costs.swing_speed(swing_speed, self.params.swing_speed_max),
             # not computed at weight 0 (the kernel skips it too: a third of its cost)
             "clearance": (costs.clearance(clear, swing_clear)
-                          if self.weights.get("clearance", 0.0) else np.zeros(len(fh))),
+                          if self.params.weights.get("clearance", 0.0) else np.zeros(len(fh))),
             "next_swing": (costs.next_swing(next_swing)
-                           if self.weights.get("next_swing", 0.0) else np.zeros(len(fh))),
+                           if self.params.weights.get("next_swing", 0.0) else np.zeros(len(fh))),
         }
 
     def kernel_grids(self) -> tuple[NDArray, ...]:
@@ -186,10 +181,11 @@ class CoupledPlanner:
         g = self.gait
         v_des = R[:, 0] * g.velocity
         params = np.zeros(kernel.N_PARAMS)
-        params[:16] = [model.h_nom, g.velocity, v_des[0], v_des[1], self.terrain_threshold,
-                       self.terrain_gain, self.margin, self.pendulum[0], self.pendulum[1],
+        p = self.params
+        params[:16] = [model.h_nom, g.velocity, v_des[0], v_des[1], p.terrain_threshold,
+                       p.terrain_gain, p.stability_margin, *p.pendulum_length,
                        g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes,
-                       self.swing_speed_max]
+                       p.swing_speed_max]
         params[16] = g.step_height
         params[17] = model.leg_reach
         params[18] = model.hfe_offset
@@ -229,7 +225,7 @@ class CoupledPlanner:
             hips=np.ascontiguousarray(np.column_stack(
                 [model.hips_rel, model.hfe_lo, model.hfe_hi, model.knee_sign])),
             params=params,
-            weights=np.array([self.weights.get(k, 0.0) for k in kernel.TERMS]),
+            weights=np.array([self.params.weights.get(k, 0.0) for k in kernel.TERMS]),
             flags=np.array([pb.xi_ref is not None, pb.fixed_footholds is not None,
                             pb.anchors is not None, model.rule_code, model.lateral_from_path],
                            dtype=i64),
@@ -247,7 +243,7 @@ class CoupledPlanner:
         t = self.terms(self.simulate(u, pb), pb)
         if excess is not None:
             t["box"] = costs.box(excess)
-        total = cast(NDArray, sum(self.weights.get(k, 0.0) * val for k, val in t.items()))
+        total = cast(NDArray, sum(self.params.weights.get(k, 0.0) * val for k, val in t.items()))
         return total, t
 
     # ------------------------------------------------------------------ initial guess
@@ -293,15 +289,16 @@ class CoupledPlanner:
         seq = self.nominal_feet(layout, state)
         sw = [j for j, leg in enumerate(layout.swing_leg) if leg is not None]
         df = np.zeros((layout.horizon, 2))
-        w_terrain = self.weights.get("terrain", 0.0)
+        w_terrain = self.params.weights.get("terrain", 0.0)
         if not sw or w_terrain <= 0:
             return df
         nom = np.array([seq[j + 1][leg][:2] for j, leg in enumerate(layout.swing_leg)
                         if leg is not None])  # the swings sw, in order
         R = rot2(state.yaw)
         feet = np.array([[seq[j][lg] for lg in CCW] for j in range(layout.horizon)])
-        off = costs.best_offsets(self.cm, self.hm, nom, self.boxes.foothold, self.search_step,
-                                 self.terrain_threshold, self.terrain_gain,
+        p = self.params
+        off = costs.best_offsets(self.cm, self.hm, nom, p.bounds.foothold, p.foothold_search_step,
+                                 p.terrain_threshold, p.terrain_gain,
                                  extra=self._kinematic_score(layout, sw,
                                                              self.nominal_coms(layout, state),
                                                              feet, layout.nominal[layout.t_idx],
@@ -317,11 +314,11 @@ class CoupledPlanner:
         there and its next swing (horizon.HorizonModel.foothold_checks), weighted as the
         'clearance' and 'next_swing' terms, in the terrain term's units. A CMA-ES step of ~2 cm
         cannot carry a foothold from just before a riser onto its step: the search must."""
-        w_terrain = self.weights.get("terrain", 0.0)
+        w_terrain = self.params.weights.get("terrain", 0.0)
         if w_terrain <= 0:
             return None
-        w_dip = self.weights.get("clearance", 0.0) / w_terrain
-        w_next = self.weights.get("next_swing", 0.0) / w_terrain
+        w_dip = self.params.weights.get("clearance", 0.0) / w_terrain
+        w_next = self.params.weights.get("next_swing", 0.0) / w_terrain
         if w_dip <= 0 and w_next <= 0:
             return None
         mean_cycle = float(np.mean(T)) * self.gait.n_phases
@@ -362,7 +359,7 @@ class CoupledPlanner:
             a = np.array([f for lg, f in seq[j].items() if lg != leg])[:, :2]
             nxt = self.gait.swing_leg(layout.phase_index[j] + 1)
             b = np.array([f for lg, f in seq[j + 1].items() if lg != nxt])[:, :2]
-            way.append(support.centroid(support.safe_polygon(a, b, self.margin)))
+            way.append(support.centroid(support.safe_polygon(a, b, self.params.stability_margin)))
         p_state = np.asarray(state.cop, float)
         free0 = layout.cop0_idx is not None
         if free0:
@@ -408,9 +405,9 @@ class CoupledPlanner:
         planner has not planned yet (:attr:`planned`)."""
         if first is None:
             first = not self.planned
-        return make_layout(self.gait, state.phase, self.horizon, self.boxes,
+        return make_layout(self.gait, state.phase, self.params.horizon, self.params.bounds,
                            free_T=self.free_T, free_df=self.free_df,
-                           free_cop0=self.free_start_cop and first)
+                           free_cop0=self.params.free_start_cop and first)
 
     def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None, *,
                 first: bool | None = None) -> Problem:
@@ -425,7 +422,7 @@ class CoupledPlanner:
         if df is not None:
             sw = layout.df_idx[:, 0] >= 0
             u0[layout.df_idx[sw]] = df[sw]
-        if self.dcm_variables:
+        if self.params.cop_variables == "dcm":
             u0[layout.dp_idx] = 0.0
             pb = Problem(layout, state, u0, xi_ref, fixed_footholds)
             return self.refine_footholds(pb) if df is not None else pb
@@ -446,14 +443,15 @@ class CoupledPlanner:
         fh = traj.footholds[0, :, :2]  # (S, 2) world
         R = rot2(pb.state.yaw)
         rule = fh - pb.u0[layout.df_idx[sw]] @ R.T  # the guess's foothold rule points
-        off = costs.best_offsets(self.cm, self.hm, rule, self.boxes.foothold,
-                                 self.search_step, self.terrain_threshold, self.terrain_gain,
+        p = self.params
+        off = costs.best_offsets(self.cm, self.hm, rule, p.bounds.foothold,
+                                 p.foothold_search_step, p.terrain_threshold, p.terrain_gain,
                                  extra=self._kinematic_score(layout, list(sw), traj.com_end[0],
                                                              traj.feet[0], traj.T[0], R))
         u0 = pb.u0.copy()
         u0[layout.df_idx[sw]] = off @ R
         anchors = None
-        if self.frame == "reference":
+        if self.params.foothold_frame == "reference":
             anchors = np.full((layout.horizon, 2), np.nan)
             anchors[sw] = rule
         return replace(pb, u0=u0, anchors=anchors)
@@ -483,11 +481,11 @@ class CoupledPlanner:
     def stds(self, layout: Layout) -> NDArray:
         """Per-variable multipliers of sigma0 (n_free,): the groups differ in sensitivity by
         orders of magnitude (a CoP centimetre matters more than a foothold centimetre)."""
-        s = np.full(layout.n, self.sigma_groups["foothold"])
-        s[layout.t_idx] = self.sigma_groups["duration"]
-        s[layout.dp_idx] = self.sigma_groups["cop"]
+        s = np.full(layout.n, self.params.sigma_groups["foothold"])
+        s[layout.t_idx] = self.params.sigma_groups["duration"]
+        s[layout.dp_idx] = self.params.sigma_groups["cop"]
         if layout.cop0_idx is not None:
-            s[layout.cop0_idx] = self.sigma_groups["cop"]
+            s[layout.cop0_idx] = self.params.sigma_groups["cop"]
         return s[layout.free]
 
     def optimize(self, pb: Problem):
@@ -499,7 +497,8 @@ class CoupledPlanner:
             return kernel.objective(u, excess, kp)[0]
 
         seed = int(self.rng.integers(2**31 - 1))
-        res = minimize(objective, pb.layout.scale(pb.u0), self.settings, seed, self.stds(pb.layout))
+        res = minimize(objective, pb.layout.scale(pb.u0), self.params.cma, seed,
+                       self.stds(pb.layout))
         u, _ = pb.layout.unscale(res.z[None, :], pb.u0)
         return u[0], res
 
@@ -507,7 +506,7 @@ class CoupledPlanner:
         """Optimize the horizon from ``state``; phases[0] is the one to execute."""
         t0 = time.perf_counter()
         pb = self.problem(state)
-        if self.warm_start:
+        if self.params.warm_start:
             pb = self.warm_guess(pb)
         u, res = self.optimize(pb)
         self._previous, self._previous_u = pb, u
@@ -522,7 +521,8 @@ class CoupledPlanner:
         traj = self.simulate(np.stack([u, pb.u0]), pb, costs=False)
         _, out = kernel.objective(u[None, :], np.zeros(1), self.kernel_problem(pb))
         terms = {k: out[:, i] for i, k in enumerate(kernel.TERMS) if k != "box"}
-        total = cast(NDArray, sum(self.weights.get(k, 0.0) * val for k, val in terms.items()))
+        w = self.params.weights
+        total = cast(NDArray, sum(w.get(k, 0.0) * val for k, val in terms.items()))
         layout, state = pb.layout, pb.state
         phases, t, s = [], float(state.t), 0
         for j, leg in enumerate(layout.swing_leg):

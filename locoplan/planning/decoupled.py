@@ -68,8 +68,9 @@ class DecoupledPlanner(CoupledPlanner):
         df = np.zeros((layout.horizon, 2))
         if sw:
             nom = np.array([seq[j + 1][layout.swing_leg[j]][:2] for j in sw])
-            off = costs.best_offsets(self.cm, self.hm, nom, self.boxes.foothold,
-                                     self.search_step, self.terrain_threshold, self.terrain_gain)
+            p = self.params
+            off = costs.best_offsets(self.cm, self.hm, nom, p.bounds.foothold,
+                                     p.foothold_search_step, p.terrain_threshold, p.terrain_gain)
             fixed[sw] = nom + off
             df[sw] = off @ rot2(state.yaw)
         return fixed, df

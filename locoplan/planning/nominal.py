@@ -10,7 +10,6 @@ stance travel (so the leg sweeps symmetrically about its hip).
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -19,7 +18,6 @@ import numpy as np
 import piqp
 from numpy.typing import NDArray
 
-from locoplan.errors import ConfigError
 from locoplan.planning import cart_table, support
 from locoplan.planning.gait import Gait
 from locoplan.planning.horizon import rot2
@@ -37,24 +35,21 @@ class NominalParams:
 
     horizon: int  # phases planned ahead
     stability_margin: float  # [m] the CoP keeps this far inside the support polygon
-    cop_weight: float = 0.3  # "CoP near the safe point" against "DCM on target" (our choice)
+    cop_weight: float  # "CoP near the safe point" against "DCM on target" (our choice: 0.3)
+
+    KEYS = ("name", "horizon", "stability_margin", "cop_weight")
+    """The keys of configs/planner/nominal.yaml: each must be given, no other is known."""
 
     @classmethod
     def from_config(cls, pc: Any) -> NominalParams:
-        """From a ``planner`` block (``cop_weight`` absent: 0.3); a one-line ConfigError naming
-        the key for a value no plan can be made with."""
-        h = pc.get("horizon")
-        if isinstance(h, bool) or not isinstance(h, int) or h < 1:
-            raise ConfigError(f"planner.horizon {h!r}", "expected a whole number of phases >= 1")
-        values = []
-        for key, default in (("stability_margin", None), ("cop_weight", 0.3)):
-            v = pc.get(key, default)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
-                    math.isfinite(v) and v >= 0):
-                unit = " [m]" if key == "stability_margin" else ""
-                raise ConfigError(f"planner.{key} {v!r}", f"expected a number >= 0{unit}")
-            values.append(float(v))
-        return cls(h, *values)
+        """From a ``planner`` block; a one-line ConfigError naming the key for a value no plan
+        can be made with, a missing key or one the block does not have."""
+        from locoplan.planning.params import PlannerKeys
+
+        k = PlannerKeys(pc)
+        k.known("", cls.KEYS)
+        return cls(k.whole("horizon", 1, " of phases"), k.non_negative("stability_margin", " [m]"),
+                   k.non_negative("cop_weight"))
 
 
 class NominalPlanner:
@@ -65,11 +60,15 @@ class NominalPlanner:
         self.gait = gait
         self.robot = robot
         self.hm = heightmap
-        self.horizon = params.horizon
-        self.margin = params.stability_margin
+        self.params = params
         self.offsets = {leg: np.asarray(f[:2]) for leg, f in robot.nominal_feet.items()}
         self.h = robot.com_height
         self.cop_weight = params.cop_weight
+
+    @property
+    def stability_margin(self) -> float:
+        """[m] how far inside the support polygon the CoP is kept (``planner.stability_margin``)."""
+        return self.params.stability_margin
 
     def set_map(self, heightmap, costmap) -> None:
         """Plan on these maps from the next replan on (a rebuilt perceived map, errors.map)."""
@@ -121,7 +120,7 @@ class NominalPlanner:
         feet = {k: np.asarray(v, dtype=float) for k, v in state.feet.items()}
         legs, durations, stances, footholds, polys = [], [], [], [], []
         x_ref = state.com.copy()
-        for i in range(self.horizon):
+        for i in range(self.params.horizon):
             k = state.phase + i
             leg, dur = g.swing_leg(k), g.nominal_duration(k)
             x_ref = x_ref + fwd * dur
@@ -136,10 +135,10 @@ class NominalPlanner:
             durations.append(dur)
             stances.append(stance)
             footholds.append(foothold)
-            polys.append(support.safe_polygon(_xy(stance), _xy(nxt), self.margin))
+            polys.append(support.safe_polygon(_xy(stance), _xy(nxt), self.params.stability_margin))
             feet = after
         # Pass 2 (backward): DCM targets at the phase ends for CoPs resting at the safe points.
-        N = self.horizon
+        N = self.params.horizon
         safe = np.array([support.centroid(p) for p in polys])
         T = np.array(durations)
         xi_star = np.zeros((N, 2))
@@ -149,7 +148,8 @@ class NominalPlanner:
             xi = safe[i] + np.exp(-w * T[i]) * (xi - safe[i])
         # Pass 3: CoP end points u_i by linear least squares: reach the DCM targets while
         # keeping the CoP near the safe points; xi_end = M u + m is affine in u.
-        first = support.shrink_or_self(np.array(list(stances[0].values())), self.margin)
+        first = support.shrink_or_self(np.array(list(stances[0].values())),
+                                       self.params.stability_margin)
         p0 = support.project_inside(first, state.cop)
         e = np.exp(w * T)
         c = (e - 1 - w * T) / (w * T)

@@ -88,7 +88,7 @@ class CoupledParams:
         from locoplan.planning import kernel
         from locoplan.planning.optimizer import CMASettings
 
-        k = _Keys(pc)
+        k = PlannerKeys(pc)
         k.known("", KEYS)
         name = pc.get("name")
         if not isinstance(name, str):
@@ -142,8 +142,9 @@ def _is_number(v: Any) -> bool:
     return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
 
 
-class _Keys:
-    """The planner block's values, each checked; the errors name ``planner.<key>``."""
+class PlannerKeys:
+    """The planner block's values, each checked; the errors name ``planner.<key>`` (every
+    planner's params read their block through it: this module's, planning/nominal.py's)."""
 
     def __init__(self, pc: Any) -> None:
         self.pc = pc

@@ -41,13 +41,22 @@ class Planner(Protocol):
         """Plan on these maps (a HeightMap and its CostMap) from the next ``plan`` on."""
         ...
 
+    @property
+    def stability_margin(self) -> float:
+        """[m] how far inside the support polygon the plans keep the CoP: the executor's
+        flywheel bound on the trunk's angular acceleration and the standing robot's first CoP
+        shift use the same margin."""
+        ...
+
 
 @runtime_checkable
 class OptimizingPlanner(Planner, Protocol):
     """A planner that optimizes one replan's Problem with CMA-ES (planning/coupled.py)."""
 
-    settings: CMASettings
-    """The CMA-ES settings of a replan (population, budget, patience)."""
+    @property
+    def settings(self) -> CMASettings:
+        """The CMA-ES settings of a replan (population, budget, patience)."""
+        ...
 
     def problem(self, state: PlanState, *, first: bool | None = None) -> Any:
         """The replan's Problem from ``state`` (its ``u0`` the initial guess). ``first``: plan

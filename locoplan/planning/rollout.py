@@ -112,7 +112,7 @@ def rollout_plans(cfg, max_phases: int = 200) -> tuple[list[PhasePlan], Any]:
     """Replan from the start until the CoM passes the goal (or ``max_phases``); returns the
     plans (one per executed phase) and the cost map."""
     robot, hm, cm, planner, gait, _ = build(cfg)
-    state = start_state(robot, hm, gait, float(cfg.planner.stability_margin))
+    state = start_state(robot, hm, gait, planner.stability_margin)
     plans: list[PhasePlan] = []
     while len(plans) < max_phases and state.com[0] < hm.goal_x:
         plan = planner.plan(state)
