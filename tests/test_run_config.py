@@ -40,30 +40,11 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize(("override", "message"), BAD, ids=[b[0] for b in BAD])
-def test_a_value_no_trial_can_run_with_is_named(override, message):
-    with pytest.raises(ConfigError) as err:
-        check_run_config(compose_config(["terrain=flat", override]))
-    assert str(err.value).startswith(message) or f"{err.value.what}: {err.value.message}" \
-        .startswith(message), str(err.value)
-
-
 @pytest.mark.slow
 def test_the_shipped_config_and_whole_step_rates_pass():
     check_run_config(compose_config([]))
     for rate in (1000, 500, 250, 200, 125, 100):
         check_run_config(compose_config(["terrain=flat", f"controller.rate={rate}"]))
-
-
-@pytest.mark.slow
-def test_plan_with_a_bad_rate_is_one_line_exit_2_and_writes_nothing(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", "terrain=flat",
-                        "controller.rate=300", "--out", "o"], cwd=tmp_path,
-                       capture_output=True, text=True, timeout=300, check=False)
-    assert r.returncode == 2
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: controller.rate 300: expected")
-    assert not (tmp_path / "o").exists()
 
 
 SCORING_BAD = [
@@ -74,14 +55,6 @@ SCORING_BAD = [
     ("++scoring.torque_tolerence_s=0.1", "scoring.torque_tolerence_s: unknown key; known: "
                                          "torque_tolerance_s, joint_range_tolerance"),
 ]
-
-
-@pytest.mark.parametrize(("override", "message"), SCORING_BAD, ids=[b[0] for b in SCORING_BAD])
-def test_a_scoring_value_that_is_no_limit_is_named(override, message):
-    with pytest.raises(ConfigError) as err:
-        ScoringParams.from_config(compose_config(["terrain=flat", override]))
-    assert str(err.value).startswith(message), str(err.value)
-    assert "\n" not in str(err.value)
 
 
 def test_scoring_null_is_a_limit_that_never_ends_a_trial_and_a_margin_of_0():
@@ -106,54 +79,28 @@ def test_the_simulators_parameters_are_the_configs_values():
 NOMINAL_BAD = [
     ("planner.horizon=0", "planner.horizon 0: expected a whole number of phases >= 1"),
     ("planner.stability_margin=-0.1", "planner.stability_margin -0.1: expected a number >= 0 [m]"),
-    ("planner.cop_weight=inf", "planner.cop_weight inf: expected a number >= 0"),
+    ("planner.cop_weight=inf", "planner.cop_weight: expected a finite number, got inf"),
+    ("~planner.cop_weight=0.3", "planner.cop_weight: expected a finite number, got None"),
+    ("+planner.cop_wieght=0.3", "planner.cop_wieght: unknown key; known: name, horizon, "),
 ]
-
-
-@pytest.mark.parametrize(("override", "message"), NOMINAL_BAD, ids=[b[0] for b in NOMINAL_BAD])
-def test_a_nominal_planner_value_no_plan_can_be_made_with_is_named(override, message):
-    cfg = compose_config(["terrain=flat", "planner=nominal", override])
-    with pytest.raises(ConfigError) as err:
-        NominalParams.from_config(cfg.planner)
-    assert str(err.value).startswith(message), str(err.value)
 
 
 def test_the_nominal_planners_parameters_are_the_configs_values():
     cfg = compose_config(["terrain=flat", "planner=nominal", "planner.horizon=4"])
     assert NominalParams.from_config(cfg.planner) == NominalParams(
         4, cfg.planner.stability_margin, cfg.planner.cop_weight)
-    assert NominalParams.from_config(OmegaConf.create({"horizon": 6, "stability_margin": 0.1})
-                                     ).cop_weight == 0.3
 
 
-@pytest.mark.slow  # two plans in subprocesses, ~6 s
-@pytest.mark.parametrize(("override", "line"), [
-    ("scoring.foot_drop_tolerance=-0.1", "error: scoring.foot_drop_tolerance -0.1: expected"),
-    ("planner.horizon=0", "error: planner.horizon 0: expected a whole number of phases"),
-])
-def test_plan_with_a_bad_scoring_or_planner_value_is_one_line_exit_2(tmp_path, override, line):
-    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", "terrain=flat",
-                        "planner=nominal", override, "--out", "o"], cwd=tmp_path,
-                       capture_output=True, text=True, timeout=300, check=False)
-    assert r.returncode == 2, r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(line), lines
-    assert list(tmp_path.iterdir()) == []  # nothing written, no hidden staging folder
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(("override", "named"), [
-    ("scoring.torque_tolerance_s=-1", r"scoring\.torque_tolerance_s -1"),
-    ("controller.kp_joint=100,-1", r"controller\.kp_joint -1"),  # the grid's second point
-])
-def test_a_sweep_with_a_bad_scoring_or_controller_value_stops_before_writing(tmp_path, override,
-                                                                             named):
-    from locoplan.experiment.sweep import run_sweep
-
-    with pytest.raises(ConfigError, match=named):
-        run_sweep(["terrain=flat", "planner=nominal", override], "s", 1,
-                  out_dir=tmp_path / "s", progress=io.StringIO())
-    assert not (tmp_path / "s").exists()
+def _same_values(params, block: dict) -> None:
+    """Each key of a config block is the params field of that name: the same value and type,
+    a list as a tuple of floats."""
+    for key, value in block.items():
+        got = getattr(params, key)
+        if isinstance(value, list):
+            assert isinstance(got, tuple) and all(type(x) is float for x in got), key
+            assert list(got) == value, key
+        else:
+            assert got == value and type(got) is type(value), key
 
 
 CONTROLLER_BAD = [  # one per kind of fault, and each kind of key
@@ -193,15 +140,6 @@ CONTROLLER_BAD = [  # one per kind of fault, and each kind of key
 ]
 
 
-@pytest.mark.parametrize(("override", "message"), CONTROLLER_BAD,
-                         ids=[b[0] for b in CONTROLLER_BAD])
-def test_a_controller_value_no_trial_can_run_with_is_named(override, message):
-    with pytest.raises(ConfigError) as err:
-        check_run_config(compose_config(["terrain=flat", override]))
-    assert str(err.value).startswith(message), str(err.value)
-    assert "\n" not in str(err.value)
-
-
 def test_a_controller_value_of_the_wrong_kind_is_named():
     """What the override's type check lets no command-line value reach (a config file can)."""
     cfg = compose_config(["terrain=flat"])
@@ -226,13 +164,7 @@ def test_the_controllers_parameters_are_the_configs_values():
     block = OmegaConf.to_container(cfg.controller)
     assert isinstance(block, dict) and "swing_hfe_margin" not in block
     assert sorted(block) == sorted(set(vars(p)) - {"swing_hfe_margin"})
-    for key, value in block.items():
-        got = getattr(p, key)
-        if isinstance(value, list):
-            assert isinstance(got, tuple) and all(type(x) is float for x in got), key
-            assert list(got) == value, key
-        else:
-            assert got == value and type(got) is type(value), key
+    _same_values(p, block)
     assert p.kp_pos == (1.0, 2.0, 3.0) and p.friction == 0.5
     assert p.stance_reach is None and p.swing_hfe_margin is None
     assert p.apex_window == tuple(compose_config([]).controller.apex_window)
@@ -259,23 +191,6 @@ def test_a_controller_config_older_than_its_newest_keys_runs_as_it_did():
     with pytest.raises(ConfigError, match=r"^controller\.stance_rise_rate: expected a finite "
                                           r"number, got None$"):
         check_run_config(compose_config(old[:-2] + old[-1:]))
-
-
-@pytest.mark.slow  # four plans in subprocesses, ~2 s each
-@pytest.mark.parametrize(("override", "line"), [
-    ("controller.kp_joint=-1", "error: controller.kp_joint -1: expected a number >= 0"),
-    ("controller.kp_pos=[2000,2000]", "error: controller.kp_pos [2000, 2000]: expected a list "
-                                      "of 3 numbers >= 0"),
-    ("++controller.kp_joitn=100", "error: controller.kp_joitn: unknown key; known: name,"),
-    ("controller.kd_swing=nan", "error: controller.kd_swing: expected a finite number, got nan"),
-])
-def test_plan_with_a_bad_controller_value_is_one_line_exit_2(tmp_path, override, line):
-    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", override, "--out", "o"],
-                       cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
-    assert r.returncode == 2, r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(line), lines
-    assert list(tmp_path.iterdir()) == []  # nothing written, no hidden staging folder
 
 
 COUPLED_CONFIGS = ["coupled", "coupled_fixed_T", "coupled_guess", "coupled_small_box",
@@ -334,15 +249,6 @@ COUPLED_BAD = [  # one per kind of fault, and each kind of key
 ]
 
 
-@pytest.mark.parametrize(("override", "message"), COUPLED_BAD, ids=[b[0] for b in COUPLED_BAD])
-def test_a_coupled_planner_value_no_plan_can_be_made_with_is_named(override, message):
-    cfg = compose_config(["terrain=flat", override])
-    with pytest.raises(ConfigError) as err:
-        CoupledParams.from_config(cfg.planner)
-    assert str(err.value).startswith(message), str(err.value)
-    assert "\n" not in str(err.value)
-
-
 def test_the_decoupled_planners_timing_is_checked():
     cfg = compose_config(["terrain=flat", "planner=decoupled"])
     for key, value, message in (
@@ -385,15 +291,7 @@ def test_the_coupled_planners_parameters_are_the_configs_values(name):
     block = OmegaConf.to_container(cfg.planner)
     assert isinstance(block, dict)
     nested = {"timing", "bounds", "weights", "cma"}
-    for key, value in block.items():
-        if key in nested:
-            continue
-        got = getattr(p, key)
-        if isinstance(value, list):
-            assert isinstance(got, tuple) and all(type(x) is float for x in got), key
-            assert list(got) == value, key
-        else:
-            assert got == value and type(got) is type(value), key
+    _same_values(p, {k: v for k, v in block.items() if k not in nested})
     assert p.timing == (None if block["timing"] is None else
                         (block["timing"]["swing"], block["timing"]["stance"]))
     for key, value in block["bounds"].items():
@@ -412,18 +310,52 @@ def test_the_coupled_planners_parameters_are_the_configs_values(name):
         p.weights["energy"] = 2.0  # type: ignore[index]  # read-only
 
 
-@pytest.mark.slow  # six plans in subprocesses, ~2 s each
-@pytest.mark.parametrize(("override", "line"), [
-    ("planner.horizon=0", "error: planner.horizon 0: expected a whole number of phases >= 1"),
-    ("planner.bounds.swing_T=[0.9,0.35]", "error: planner.bounds.swing_T [0.9, 0.35]: expected "
-                                          "[min, max]"),
-    ("planner.foothold_rule=paperr", "error: planner.foothold_rule 'paperr': expected one of"),
-    ("planner.weights.terrain=nan", "error: planner.weights.terrain: expected a finite number"),
-    ("planner.cma.sigma0=0", "error: planner.cma.sigma0 0: expected a positive number"),
-    ("++planner.horizn=6", "error: planner.horizn: unknown key; known: name, horizon,"),
-])
-def test_plan_with_a_bad_coupled_planner_value_is_one_line_exit_2(tmp_path, override, line):
-    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", override, "--out", "o"],
+BUILDERS = {  # each table above: (the group overrides, what builds the checked values)
+    "run": (BAD + CONTROLLER_BAD, [], check_run_config),
+    "scoring": (SCORING_BAD, [], ScoringParams.from_config),
+    "nominal": (NOMINAL_BAD, ["planner=nominal"], lambda cfg: NominalParams.from_config(
+        cfg.planner)),
+    "coupled": (COUPLED_BAD, [], lambda cfg: CoupledParams.from_config(cfg.planner)),
+}
+NAMED = [(name, override, message) for name, (table, _, _) in BUILDERS.items()
+         for override, message in table]
+
+
+@pytest.mark.parametrize(("builder", "override", "message"), NAMED,
+                         ids=[f"{b}:{o}" for b, o, _ in NAMED])
+def test_a_value_no_run_can_be_made_with_is_one_line_naming_it(builder, override, message):
+    _, groups, build = BUILDERS[builder]
+    with pytest.raises(ConfigError) as err:
+        build(compose_config(["terrain=flat", *groups, override]))
+    assert str(err.value).startswith(message), str(err.value)
+    assert "\n" not in str(err.value)
+
+
+PLAN_BAD = [  # (the plan's arguments, the line it must print): each kind of config group
+    (["terrain=flat", "controller.rate=300"], "error: controller.rate 300: expected"),
+    (["terrain=flat", "planner=nominal", "scoring.foot_drop_tolerance=-0.1"],
+     "error: scoring.foot_drop_tolerance -0.1: expected"),
+    (["terrain=flat", "planner=nominal", "planner.horizon=0"],
+     "error: planner.horizon 0: expected a whole number of phases"),
+    (["controller.kp_joint=-1"], "error: controller.kp_joint -1: expected a number >= 0"),
+    (["controller.kp_pos=[2000,2000]"], "error: controller.kp_pos [2000, 2000]: expected a list "
+                                        "of 3 numbers >= 0"),
+    (["++controller.kp_joitn=100"], "error: controller.kp_joitn: unknown key; known: name,"),
+    (["controller.kd_swing=nan"], "error: controller.kd_swing: expected a finite number, got nan"),
+    (["planner.horizon=0"], "error: planner.horizon 0: expected a whole number of phases >= 1"),
+    (["planner.bounds.swing_T=[0.9,0.35]"], "error: planner.bounds.swing_T [0.9, 0.35]: expected "
+                                            "[min, max]"),
+    (["planner.foothold_rule=paperr"], "error: planner.foothold_rule 'paperr': expected one of"),
+    (["planner.weights.terrain=nan"], "error: planner.weights.terrain: expected a finite number"),
+    (["planner.cma.sigma0=0"], "error: planner.cma.sigma0 0: expected a positive number"),
+    (["++planner.horizn=6"], "error: planner.horizn: unknown key; known: name, horizon,"),
+]
+
+
+@pytest.mark.slow  # a plan in a subprocess each, ~2 s
+@pytest.mark.parametrize(("args", "line"), PLAN_BAD, ids=[" ".join(a) for a, _ in PLAN_BAD])
+def test_plan_with_a_value_no_trial_can_run_with_is_one_line_exit_2(tmp_path, args, line):
+    r = subprocess.run([sys.executable, "-m", "locoplan.cli", "plan", *args, "--out", "o"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
@@ -432,11 +364,17 @@ def test_plan_with_a_bad_coupled_planner_value_is_one_line_exit_2(tmp_path, over
 
 
 @pytest.mark.slow
-def test_a_sweep_with_a_bad_coupled_planner_value_stops_before_writing(tmp_path):
-    """The grid's second point: every point's planner parameters are built before any runs."""
+@pytest.mark.parametrize(("overrides", "named"), [
+    (["planner=nominal", "scoring.torque_tolerance_s=-1"], r"^scoring\.torque_tolerance_s -1"),
+    # the grid's second point: every point's parameters are built before any runs
+    (["planner=nominal", "controller.kp_joint=100,-1"], r"^controller\.kp_joint -1"),
+    (["planner.cma.sigma0=1.0,0"], r"^planner\.cma\.sigma0 0: expected a positive"),
+])
+def test_a_sweep_with_a_value_no_trial_can_run_with_stops_before_writing(tmp_path, overrides,
+                                                                         named):
     from locoplan.experiment.sweep import run_sweep
 
-    with pytest.raises(ConfigError, match=r"^planner\.cma\.sigma0 0: expected a positive"):
-        run_sweep(["terrain=flat", "planner.cma.sigma0=1.0,0"], "s", 1,
-                  out_dir=tmp_path / "s", progress=io.StringIO())
+    with pytest.raises(ConfigError, match=named):
+        run_sweep(["terrain=flat", *overrides], "s", 1, out_dir=tmp_path / "s",
+                  progress=io.StringIO())
     assert not (tmp_path / "s").exists()
