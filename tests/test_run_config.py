@@ -310,12 +310,43 @@ def test_the_coupled_planners_parameters_are_the_configs_values(name):
         p.weights["energy"] = 2.0  # type: ignore[index]  # read-only
 
 
+ROBOT_BAD = [
+    ("robot.torque_limit=-5", "robot.torque_limit -5: expected a positive number [N m]"),
+    ("robot.leg_reach=0", "robot.leg_reach 0: expected a positive number [m]"),
+    ("robot.foot_radius=nan", "robot.foot_radius nan: expected a positive number [m]"),
+    ("robot.hfe_margin=-1", "robot.hfe_margin -1: expected a number >= 0 [rad]"),
+    ("robot.hfe_margin=2", "robot.hfe_margin 2: expected less than half the lf HFE range"),
+    ("robot.nominal_q.lh=[0.1,0.2]", "robot.nominal_q.lh [0.1, 0.2]: expected a list of 3 joint"),
+]
+
+GAIT_BAD = [
+    ("gait.step_height=-0.1", "gait.step_height: expected a height > 0 m, got -0.1"),
+    ("gait.step_height=nan", "gait.step_height: expected a height > 0 m, got nan"),
+    ("gait.swing_duration=0", "gait.swing_duration: expected a duration > 0 s, got 0"),
+    ("gait.velocity=nan", "gait.velocity: expected 0..1 m/s, got nan"),
+]
+
+
+def _load_robot(cfg):
+    from locoplan.robot.model import load_robot
+
+    return load_robot(cfg.robot)
+
+
+def _gait(cfg):
+    from locoplan.planning.gait import gait_from_config
+
+    return gait_from_config(cfg.gait)
+
+
 BUILDERS = {  # each table above: (the group overrides, what builds the checked values)
     "run": (BAD + CONTROLLER_BAD, [], check_run_config),
     "scoring": (SCORING_BAD, [], ScoringParams.from_config),
     "nominal": (NOMINAL_BAD, ["planner=nominal"], lambda cfg: NominalParams.from_config(
         cfg.planner)),
     "coupled": (COUPLED_BAD, [], lambda cfg: CoupledParams.from_config(cfg.planner)),
+    "robot": (ROBOT_BAD, [], _load_robot),
+    "gait": (GAIT_BAD, [], _gait),
 }
 NAMED = [(name, override, message) for name, (table, _, _) in BUILDERS.items()
          for override, message in table]

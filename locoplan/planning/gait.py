@@ -6,6 +6,7 @@ four-leg stance phases where consecutive swing legs are diagonal). The order is 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from locoplan.errors import ConfigError
@@ -77,6 +78,8 @@ def gait_from_config(cfg) -> Gait:
             raise ConfigError(f"gait.{key}", f"expected a duration > 0 s, got {cfg[key]}")
     if not 0 <= float(cfg.velocity) <= 1.0:
         raise ConfigError("gait.velocity", f"expected 0..1 m/s, got {cfg.velocity}")
+    if not float(cfg.step_height) > 0 or not math.isfinite(float(cfg.step_height)):
+        raise ConfigError("gait.step_height", f"expected a height > 0 m, got {cfg.step_height}")
     return Gait(
         sequence=seq,
         velocity=float(cfg.velocity),

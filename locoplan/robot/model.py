@@ -7,6 +7,7 @@ from it (nominal feet in the base frame, CoM height, mass, centroidal inertia).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -102,10 +103,26 @@ def resolve_xml(xml: str) -> Path:
     return p
 
 
+def _robot_number(cfg, key: str, unit: str, positive: bool = True) -> float:
+    """``robot.<key>`` as a float: finite and > 0 (``positive``) or >= 0, else a one-line
+    ConfigError naming it."""
+    v = cfg.get(key)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or (
+            v <= 0 if positive else v < 0):
+        raise ConfigError(f"robot.{key} {v!r}",
+                          f"expected a {'positive number' if positive else 'number >= 0'}{unit}")
+    return float(v)
+
+
 def load_robot(cfg) -> RobotModel:
-    """Build a RobotModel from the ``robot`` config group."""
+    """Build a RobotModel from the ``robot`` config group (its numbers checked first: a
+    one-line ConfigError naming the key)."""
     import pinocchio as pin
 
+    foot_r = _robot_number(cfg, "foot_radius", " [m]")
+    torque_limit = _robot_number(cfg, "torque_limit", " [N m]")
+    leg_reach = _robot_number(cfg, "leg_reach", " [m]")
+    margin = _robot_number(cfg, "hfe_margin", " [rad]", positive=False)
     path = resolve_xml(str(cfg.xml))
     m = mujoco.MjModel.from_xml_path(str(path))
     legs = tuple(str(leg) for leg in cfg.legs)
@@ -138,7 +155,15 @@ def load_robot(cfg) -> RobotModel:
             site_name,
         )
     trunk = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, str(cfg.trunk_body))
-    nominal_q = {leg: np.array(cfg.nominal_q[leg], dtype=float) for leg in legs}
+    nominal_q = {}
+    for leg in legs:
+        q = cfg.nominal_q.get(leg) if hasattr(cfg.nominal_q, "get") else None
+        if (q is None or isinstance(q, str) or not hasattr(q, "__len__") or len(q) != 3
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           and math.isfinite(v) for v in q)):
+            raise ConfigError(f"robot.nominal_q.{leg} {q!r}",
+                              "expected a list of 3 joint angles [rad] (HAA, HFE, KFE)")
+        nominal_q[leg] = np.array(q, dtype=float)
 
     d = mujoco.MjData(m)
     d.qpos[:] = m.qpos0
@@ -159,10 +184,13 @@ def load_robot(cfg) -> RobotModel:
     thigh = float(np.mean([np.linalg.norm(d.xanchor[kfe_id[leg]] - h)
                            for h, leg in zip(hfe, legs, strict=True)]))
     shank = float(np.mean([np.linalg.norm(feet[leg] - d.xanchor[kfe_id[leg]]) for leg in legs]))
-    margin = float(cfg.hfe_margin)
     hfe_range, hfe_limits = {}, {}
     for leg in legs:
         lo, hi = m.jnt_range[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{leg}_hfe_joint")]
+        if lo + margin >= hi - margin:
+            raise ConfigError(f"robot.hfe_margin {margin:g}",
+                              f"expected less than half the {leg} HFE range "
+                              f"[{lo:.3f}, {hi:.3f}] rad")
         hfe_range[leg] = np.array([lo + margin, hi - margin])
         hfe_limits[leg] = np.array([lo, hi])
     knee_sign = {leg: -float(np.sign(nominal_q[leg][2])) for leg in legs}
@@ -170,7 +198,6 @@ def load_robot(cfg) -> RobotModel:
     for part in ("shank", "thigh"):
         ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_{part}") for leg in legs]
         radius[part] = max([float(m.geom_size[g][0]) for g in ids if g >= 0], default=0.0)
-    foot_r = float(cfg.foot_radius)
     base_height = float(-np.mean([f[2] for f in feet.values()]) + foot_r)
     com = d.subtree_com[trunk].copy()
 
@@ -192,10 +219,10 @@ def load_robot(cfg) -> RobotModel:
         com_offset=com,
         mass=float(m.body_mass.sum()),
         inertia=inertia,
-        torque_limit=float(cfg.torque_limit),
+        torque_limit=torque_limit,
         hips=hips,
         hfe_offset=hfe_offset,
-        leg_reach=float(cfg.leg_reach),
+        leg_reach=leg_reach,
         thigh=thigh,
         shank=shank,
         hfe_range=hfe_range,
