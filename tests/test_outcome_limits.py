@@ -9,8 +9,9 @@ import pytest
 
 from locoplan.config import compose_config
 from locoplan.control.wbc import WholeBodyController
-from locoplan.experiment.outcome import REASONS, OutcomeMonitor, ScoringParams
+from locoplan.experiment.outcome import OutcomeMonitor, ScoringParams
 from locoplan.experiment.report import FAILURES
+from locoplan.experiment.status import TRIAL_REASONS
 from locoplan.experiment.trial import Scenario, controller_friction, run_trial
 from locoplan.paths import robot_xml
 from locoplan.sim.mujoco_sim import Simulation
@@ -48,7 +49,7 @@ def test_the_config_tolerances_are_the_documented_defaults(flat):
     assert (s.torque_tolerance_s, s.joint_range_tolerance, s.joint_speed_limit) == (0.02, 0.01, 12)
     assert cfg.sim.friction == 0.7 and cfg.controller.friction is None
     # every trial reason but success has its column in the report
-    assert set(REASONS) - {"reached_goal"} <= set(FAILURES)
+    assert set(TRIAL_REASONS) - {"reached_goal"} <= set(FAILURES)
 
 
 @pytest.mark.slow

@@ -12,7 +12,6 @@ import yaml
 
 from locoplan.batch import store
 from locoplan.batch.status import Status
-from locoplan.experiment.outcome import REASONS
 from locoplan.experiment.report import FAILURES
 from locoplan.experiment.status import TRIAL_REASONS, Reason
 
@@ -30,8 +29,8 @@ def test_members_are_their_strings_in_every_output():
 
 
 def test_report_columns_follow_the_reasons():
-    assert REASONS == TRIAL_REASONS
-    assert [str(r) for r in REASONS] == ["reached_goal", "fell", "stepped_in_gap", "torque_limit",
-                                        "joint_limit", "timeout", "diverged"]
+    assert [str(r) for r in TRIAL_REASONS] == ["reached_goal", "fell", "stepped_in_gap",
+                                              "torque_limit", "joint_limit", "timeout",
+                                              "diverged"]
     assert [str(f) for f in FAILURES] == ["fell", "stepped_in_gap", "torque_limit", "joint_limit",
                                          "timeout", "diverged", "error", "crashed", "wall_timeout"]

@@ -98,9 +98,7 @@ class WholeBodyController:
         self.qp_builder = ForceQPBuilder(self.mu, self.wrench_weight, self.reg)
         self.stats = ControlStats()
         self.demanded = np.zeros(m.nu)  # [N m] the last tick's torques before clipping
-        self._jacp = np.zeros((3, m.nv))
         self._jacc = np.zeros((3, m.nv))
-        self.last_forces: dict[str, NDArray] = {}
         self._ik_damp = 1e-6 * np.eye(3)
         self._cone_key: tuple = ()
         self._sites = np.array([self.idx[leg].site for leg in self.legs])
@@ -132,12 +130,6 @@ class WholeBodyController:
         tb = self.robot.trunk_body
         mujoco.mj_jacSubtreeCom(self.m, d, self._jacc, tb)
         return d.subtree_com[tb].copy(), self._jacc @ d.qvel
-
-    def foot_jac(self, d: mujoco.MjData, leg: str) -> tuple[NDArray, NDArray]:
-        """(3, 3) world-frame Jacobian of the foot centre w.r.t. the leg's joints, and the
-        foot centre's world velocity (3,) [m/s]."""
-        mujoco.mj_jacSite(self.m, d, self._jacp, None, self.idx[leg].site)
-        return self._jacp[:, self.idx[leg].qvel].copy(), self._jacp @ d.qvel
 
     # -- control -------------------------------------------------------------------------------
     def desired_wrench(self, d: mujoco.MjData, ref: Reference, com: NDArray, vcom: NDArray):
@@ -197,9 +189,6 @@ class WholeBodyController:
                 self.stats.qp_failures += 1
                 f = np.tile([0.0, 0.0, self.mass * GRAVITY / len(stance)], (len(stance), 1))
             F[stance] = f
-            self.last_forces = dict(zip(names, f, strict=True))
-        else:
-            self.last_forces = {}
         # tau_ff = h - J^T f (seed eq. 7), per leg
         t_ff = d.qfrc_bias[self._qvel] - np.einsum("lij,li->lj", J, F)
         # Differential IK for all legs at once: desired foot in the desired trunk frame vs now.

@@ -17,11 +17,10 @@ import mujoco
 import numpy as np
 
 from locoplan.errors import ConfigError
-from locoplan.experiment.status import TRIAL_REASONS, Reason
+from locoplan.experiment.status import Reason
 from locoplan.sim.mujoco_sim import SimParams
 from locoplan.terrain.scene import terrain_geoms
 
-REASONS = TRIAL_REASONS
 JOINTS = ("haa", "hfe", "kfe")
 
 

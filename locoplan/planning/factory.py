@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from types import MappingProxyType
 
 import numpy as np
@@ -44,7 +44,7 @@ def _decoupled(cfg, robot, heightmap, costmap, gait: Gait, rng: np.random.Genera
     return DecoupledPlanner(params, robot, heightmap, costmap, gait, rng, controller=controller)
 
 
-PLANNERS = MappingProxyType({
+PLANNERS: Mapping[str, PlannerConstructor] = MappingProxyType({
     "nominal": _nominal,
     "coupled": _coupled,
     "decoupled": _decoupled,

@@ -49,11 +49,6 @@ class Gait:
         return sum(self.nominal_duration(k) for k in range(self.n_phases))
 
     @property
-    def stride(self) -> float:
-        """[m] CoM travel per cycle at the commanded velocity (each leg steps once per cycle)."""
-        return self.velocity * self.cycle_duration
-
-    @property
     def step_duration(self) -> float:
         """T_step [s] of the seed's equation 4: the mean phase duration at nominal timing."""
         return self.cycle_duration / self.n_phases

@@ -214,9 +214,3 @@ class Simulation:
         # bounded implies finite
         if not bounded and not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise SimulationDiverged(self.time, "non-finite state")
-
-    def contacts(self) -> list[tuple[int, int, NDArray]]:
-        """Active contacts as (geom1, geom2, world position)."""
-        c = self.d.contact
-        n = self.d.ncon
-        return [(int(c.geom1[i]), int(c.geom2[i]), c.pos[i].copy()) for i in range(n)]

@@ -15,7 +15,7 @@ the generators raise their grids (``stones._box``: ``z = max(z, top)`` inside th
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,16 +48,6 @@ class Block:
         c, s = np.cos(self.yaw), np.sin(self.yaw)
         u, w = c * dx + s * dy, -s * dx + c * dy
         return (np.abs(u) <= self.length / 2) & (np.abs(w) <= self.width / 2)
-
-
-def blocks_height(blocks: Sequence[Block], x: ArrayLike, y: ArrayLike) -> FloatArray:
-    """The blocks' ground height [m] at ``(x, y)`` [m] (any broadcastable shape): the highest top
-    over the footprints holding the point, NaN where none does."""
-    x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-    out = np.full(x.shape, -np.inf)
-    for b in blocks:
-        out = np.where(b.contains(x, y), np.maximum(out, b.top), out)
-    return np.where(np.isfinite(out), out, np.nan)
 
 
 def rect(x0: float, x1: float, y0: float, y1: float, top: float) -> Block:
