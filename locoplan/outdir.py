@@ -13,10 +13,13 @@ from __future__ import annotations
 
 import errno
 import io
+import json
+import math
 import os
 import shutil
 import socket
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +35,29 @@ def write_error(path: Path | str, exc: OSError) -> WriteError:
     hint = ("; free some space (or write elsewhere with --out), then run again"
             if exc.errno in FULL else "")
     return WriteError(str(path), f"cannot write the file: {why}{hint}")
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` as strict JSON data: numpy scalars and arrays become Python ones, NaN/inf None."""
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        return jsonable(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, str):
+        return str(value)  # a plain str (a Reason or Status member: its value, for YAML too)
+    if value is None or isinstance(value, (bool, int, float)):
+        return value
+    return str(value)
+
+
+def to_json(record: Mapping[str, Any]) -> str:
+    """The one JSON form of every record locoplan writes (trial.json, plan.json): strict JSON
+    (:func:`jsonable`), indented by 2."""
+    return json.dumps(jsonable(record), indent=2, allow_nan=False) + "\n"
 
 
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:

@@ -45,6 +45,22 @@ def test_trial_writes_its_files(tmp_path):
     plan = json.loads((out / "plan.json").read_text())
     assert plan["footholds"] and {"leg", "x", "y", "z", "t"} <= set(plan["footholds"][0])
     assert len(plan["planning_ms"]) == res["replans"]
+    _check_plan_schema(plan)
+
+
+PLAN_KEYS = {"footholds", "planning_ms", "phases", "com", "cop"}
+PHASE_KEYS = {"index", "swing_leg", "t_start", "duration", "cop0", "cop_shift", "com0", "height",
+              "cost"}
+
+
+def _check_plan_schema(plan: dict, extra: frozenset = frozenset()) -> None:
+    """plan.json's one schema (planning/plan_io.py), as a trial and --no-sim both write it;
+    the sampled CoM path starts each phase at the phase's own com0."""
+    assert set(plan) == PLAN_KEYS | extra
+    assert all(set(ph) == PHASE_KEYS for ph in plan["phases"])
+    starts = {round(t, 9): (x, y) for t, x, y in plan["com"]}
+    for ph in plan["phases"]:
+        assert starts[round(ph["t_start"], 9)] == pytest.approx(ph["com0"], abs=1e-9)
 
 
 @pytest.mark.parametrize("args, needle", [
@@ -115,7 +131,9 @@ def test_no_sim_writes_the_plan_and_counts_its_footholds(tmp_path):
     assert r.returncode == 0, r.stderr
     assert sorted(p.name for p in (tmp_path / "run").iterdir()) == [
         "config.yaml", "plan.json", "plan.png"]
-    n = len(json.loads((tmp_path / "run" / "plan.json").read_text())["footholds"])
+    plan = json.loads((tmp_path / "run" / "plan.json").read_text())
+    _check_plan_schema(plan, frozenset({"summary", "edge_clearance"}))
+    n = len(plan["footholds"])
     assert n > 0
     assert r.stdout.strip().startswith(f"planned {n} footholds, reached: true (")  # it said 0
     assert r.stdout.strip().endswith(") -> run") and r.stderr == ""

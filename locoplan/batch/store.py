@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -28,7 +27,11 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from locoplan.errors import LocoplanError
-from locoplan.outdir import atomic_write_text  # the one atomic writer (also store's callers')
+from locoplan.outdir import (  # the one atomic writer and JSON form (also store's callers')
+    atomic_write_text,
+    jsonable,
+    to_json,
+)
 
 HASH_LEN = 12
 TRIAL_JSON = "trial.json"
@@ -92,27 +95,6 @@ def trial_tag(values: Mapping[str, Any], seed: int) -> str:
                     else str(v)) for v in values.values()]
     tag = "+".join(p for p in parts if p)[:48]
     return f"{tag}-s{int(seed)}" if tag else f"s{int(seed)}"
-
-
-def jsonable(value: Any) -> Any:
-    """``value`` as strict JSON data: numpy scalars and arrays become Python ones, NaN/inf None."""
-    if isinstance(value, Mapping):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
-        return jsonable(value.tolist())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, str):
-        return str(value)  # a plain str (a Reason or Status member: its value, for YAML too)
-    if value is None or isinstance(value, (bool, int, float)):
-        return value
-    return str(value)
-
-
-def to_json(record: Mapping[str, Any]) -> str:
-    return json.dumps(jsonable(record), indent=2, allow_nan=False) + "\n"
 
 
 def index_trials(sweep_dir: Path) -> dict[str, Path]:

@@ -12,28 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from locoplan.batch.store import atomic_write_text, to_json
 from locoplan.experiment.pictures import PICTURES
-
-
-def plan_record(plans) -> dict:
-    """plan.json: every executed phase's foothold {leg, x, y, z, t} and every replan's time."""
-    footholds, phases = [], []
-    for p in plans:
-        ph = p.current
-        if ph.swing_leg is not None and ph.foothold is not None:
-            x, y, z = (float(v) for v in ph.foothold)
-            footholds.append({"leg": ph.swing_leg, "x": x, "y": y, "z": z, "t": float(ph.t_end)})
-        phases.append({
-            "index": int(ph.index), "swing_leg": ph.swing_leg, "t_start": float(ph.t_start),
-            "duration": float(ph.duration), "cop0": [float(v) for v in ph.cop0],
-            "cop_shift": [float(v) for v in ph.cop_shift], "com0": [float(v) for v in ph.com0],
-        })
-    return {
-        "footholds": footholds,
-        "planning_ms": [float(p.planning_ms) for p in plans],
-        "phases": phases,
-    }
+from locoplan.outdir import atomic_write_text, to_json
+from locoplan.planning.plan_io import plan_record
 
 
 def write_json(path: Path, data: dict) -> None:
@@ -70,7 +51,7 @@ def keep_trial_files(cfg, out_dir: Path, res: dict) -> dict:
 def _plan_and_pictures(cfg, out_dir: Path, res: dict, scenario) -> None:
     from locoplan.experiment.pictures import TrialData, load_seen_map, write_trial_pictures
 
-    plan_text = to_json(plan_record(res.get("_plans", [])))
+    plan_text = to_json(plan_record(res.get("_plans", [])))  # planning/plan_io.py's schema
     atomic_write_text(out_dir / "plan.json", plan_text)
     with np.load(out_dir / "trajectory.npz") as z:
         traj = {k: z[k] for k in z.files}

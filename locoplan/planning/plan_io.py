@@ -1,20 +1,22 @@
 """plan.json and plan.png: what a sequence of executed plans did (footholds, CoM and CoP paths).
 
-plan.json holds ``footholds``: a list of {leg, x, y, z, t} in world coordinates [m], [s] (t is
-the touch-down time, the end of the swing phase), ``planning_ms``: the time of every replan
-[ms], ``phases``: the executed phase of every replan, and ``com`` / ``cop``: the planned paths
-sampled along the executed phases, rows [t, x, y].
+One schema for every plan.json: ``locoplan plan``'s, ``plan --no-sim``'s and a sweep's kept
+trials' (experiment/artifacts.py writes it with :func:`plan_record`). It holds ``footholds``: a
+list of {leg, x, y, z, t} in world coordinates [m], [s] (t is the touch-down time, the end of
+the swing phase), ``planning_ms``: the time of every replan [ms], ``phases``: the executed
+phase of every replan ({index, swing_leg, t_start, duration, cop0, cop_shift, com0, height,
+cost}), and ``com`` / ``cop``: the planned paths sampled along the executed phases, rows
+[t, x, y]; ``--no-sim`` adds its ``summary`` and ``edge_clearance``. NaN and inf are written as null.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from locoplan.outdir import atomic_write_text, write_figure
+from locoplan.outdir import atomic_write_text, to_json, write_figure
 from locoplan.planning.plan import PhasePlan
 
 SAMPLES_PER_PHASE = 10
@@ -31,7 +33,7 @@ def plan_record(plans: list[PhasePlan], extra: dict[str, Any] | None = None) -> 
         phases.append({
             "index": ph.index, "swing_leg": ph.swing_leg, "t_start": ph.t_start,
             "duration": ph.duration, "cop0": ph.cop0.tolist(), "cop_shift": ph.cop_shift.tolist(),
-            "height": ph.height, "cost": plan.cost,
+            "com0": ph.com0.tolist(), "height": ph.height, "cost": plan.cost,
         })
         for t in np.linspace(ph.t_start, ph.t_end, SAMPLES_PER_PHASE, endpoint=False):
             com.append([float(t), *map(float, ph.com_state(t)[0])])
@@ -59,7 +61,7 @@ def write_plan_json(path: str | Path, plans: list[PhasePlan],
     rec = plan_record(plans, extra)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(path, json.dumps(rec, indent=1))  # the one atomic writer (with fsync)
+    atomic_write_text(path, to_json(rec))  # strict JSON (NaN as null), the one atomic writer
     return rec
 
 
