@@ -15,7 +15,8 @@ true one. - ``side.png``: against x, the terrain profile under the CoM path and 
   track, the CoM and the soles' heights, planned and actual touch-downs; against time, the CoM
   height, each sole's height with planned (x) and actual (o) touch-downs, trunk roll and pitch.
 
-Matplotlib's object API (no pyplot, no global state): safe in sweep workers.
+This module chooses what to draw (the window, the crops, the samples, the marks);
+locoplan/plots.py draws it (matplotlib's object API: safe in sweep workers).
 """
 
 from __future__ import annotations
@@ -31,11 +32,11 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from locoplan import plots
 from locoplan.errors import LocoplanError
 
 if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
+    from locoplan.plots import Figure
     from locoplan.terrain import CostMap, HeightMap
 
 TRIAL_PNG = "trial.png"
@@ -49,10 +50,8 @@ TRAJ_KEYS = ("time", "com", "base_quat", "legs", "foot_pos", "foot_radius", "tou
 VIEW_MARGIN = 0.3  # [m] around the walked region in trial.png and side.png (our choice)
 VIEW_MIN_SIZE = (1.6, 1.2)  # [m] smallest window along x, y: a trial that ended at once still
 #                             shows the robot's surroundings (HyQ is 1.0 x 0.5 m) (our choice)
-DPI = 100  # [pixels per inch] of both PNGs (our choice: < 300 kB each)
 MAX_POINTS = 1500  # samples drawn per line at most (evenly spaced; the touch-downs and the end
 #                    are drawn exactly): a 10-inch figure shows no more, and drawing stays fast
-LEG_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink")
 
 
 @dataclass(frozen=True)
@@ -198,7 +197,8 @@ def view_window(data: TrialData, heightmap: HeightMap | None = None,
     return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
 
 
-def _crop(hm: HeightMap, grid: NDArray, win: tuple[float, float, float, float]):
+def _crop(hm: HeightMap, grid: NDArray, win: tuple[float, float, float, float]
+          ) -> tuple[NDArray, tuple[float, float, float, float]]:
     """The part of ``grid`` (shaped like hm.z) inside ``win``, and its imshow extent."""
     x0, x1, y0, y1 = win
     r = hm.resolution
@@ -238,8 +238,24 @@ def _legs(data: TrialData) -> list[str]:
     return [str(leg) for leg in data.traj["legs"]]
 
 
-def _colour(i: int) -> str:
-    return LEG_COLOURS[i % len(LEG_COLOURS)]
+def _end_point(end: EndMark) -> plots.EndPoint:
+    return plots.EndPoint(end.x, end.y, end.z, end.t, end.reason, end.where)
+
+
+def _per_leg(data: TrialData) -> tuple[list[NDArray], list[NDArray]]:
+    """Per leg (in the trajectory's order): the planned footholds and the actual touch-downs,
+    each (K, 4) rows of x, y, z [m] and the touch-down time t [s] (planned: plan.json's)."""
+    fh = data.plan.get("footholds", [])
+    td_t = np.asarray(data.traj["touchdown_time"], float)
+    td_leg = [str(v) for v in data.traj["touchdown_leg"]]
+    td_pos = np.asarray(data.traj["touchdown_pos"], float).reshape(-1, 3)
+    planned, actual = [], []
+    for leg in _legs(data):
+        rows = [[f["x"], f["y"], f["z"], f["t"]] for f in fh if f.get("leg") == leg]
+        planned.append(np.array(rows, dtype=float).reshape(-1, 4))
+        sel = [j for j, lg in enumerate(td_leg) if lg == leg]
+        actual.append(np.column_stack([td_pos[sel], td_t[sel]]))
+    return planned, actual
 
 
 def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = None, *,
@@ -250,169 +266,63 @@ def top_figure(data: TrialData, heightmap: HeightMap, costmap: CostMap | None = 
     so that where they differ shows), then ``costmap``'s cost if given. Each panel carries
     the feet's and the CoM's paths, planned footholds (x), actual touch-downs (o), the start,
     the goal, the end mark (red star) and the point the trial's detail names (red X)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     win = view_window(data, heightmap)
-    x0, x1, y0, y1 = win
-    zs = [_crop(heightmap, heightmap.z, win)[0]]
-    if seen_map is not None:
-        zs.append(_crop(seen_map, seen_map.z, win)[0])
+    maps = [(heightmap, heightmap.z)] + ([(seen_map, seen_map.z)] if seen_map is not None else [])
+    zs = [_crop(hm, z, win)[0] for hm, z in maps]
     zlo, zhi = float(min(np.min(z) for z in zs)), float(max(np.max(z) for z in zs))
     span = max(zhi - zlo, 0.05)  # [m] flat ground: a scale of 5 cm, not of rounding errors
     # grey: dark low, light high; neither end black or white, so the marks show on both
     hkw = {"cmap": "gray", "vmin": zlo - 0.35 * span, "vmax": zhi + 0.15 * span}
-    panels: list[tuple[HeightMap, NDArray, str, str, dict]] = [
-        (heightmap, heightmap.z, "terrain", "height [m]", hkw)]
+    panels = [plots.Grid(*_crop(heightmap, heightmap.z, win), "terrain", "height [m]", hkw)]
     if seen_map is not None:
-        panels.append((seen_map, seen_map.z, seen_label, "height [m]", hkw))
+        panels.append(plots.Grid(*_crop(seen_map, seen_map.z, win), seen_label, "height [m]",
+                                 hkw))
     if costmap is not None:
-        panels.append((heightmap, costmap.total, "cost map (0 safe, 1 worst)", "cost [-]",
-                       {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
-    width, left, right = 10.0, 0.8, 1.3  # [in]
-    panel_h = max(1.6, min(4.0, (width - left - right) * (y1 - y0) / (x1 - x0)))
-    top, bottom, gap = 1.05, 0.55, 0.35  # [in]
-    height = top + bottom + panel_h * len(panels) + gap * (len(panels) - 1)
-    fig = Figure(figsize=(width, height))
-    FigureCanvasAgg(fig)
-    fig.subplots_adjust(left=left / width, right=1 - right / width, top=1 - top / height,
-                        bottom=bottom / height, hspace=gap / panel_h)
-    axes = fig.subplots(len(panels), 1, sharex=True, sharey=True, squeeze=False)[:, 0]
-    legs = _legs(data)
+        panels.append(plots.Grid(*_crop(heightmap, costmap.total, win),
+                                 "cost map (0 safe, 1 worst)", "cost [-]",
+                                 {"cmap": "magma", "vmin": 0.0, "vmax": 1.0}))
     k = thin(len(data.traj["com"]))
-    com = np.asarray(data.traj["com"], float)[k]
-    feet = np.asarray(data.traj["foot_pos"], float)[k]
-    fh = data.plan.get("footholds", [])
-    td_leg = [str(v) for v in data.traj["touchdown_leg"]]
-    td_pos = np.asarray(data.traj["touchdown_pos"], float).reshape(-1, 3)
-    end = end_mark(data)
-    for ax, (hm, grid, title, label, kw) in zip(axes, panels, strict=True):
-        sub, ext = _crop(hm, grid, win)
-        im = ax.imshow(sub, origin="lower", extent=ext, interpolation="nearest", **kw)
-        cax = ax.inset_axes((1.015, 0.0, 0.02, 1.0))
-        fig.colorbar(im, cax=cax, label=label)
-        for i, leg in enumerate(legs):
-            p = np.array([[f["x"], f["y"]] for f in fh if f.get("leg") == leg]).reshape(-1, 2)
-            ax.plot(p[:, 0], p[:, 1], "x", color=_colour(i), ms=6, mew=1.5)
-            a = td_pos[[j for j, lg in enumerate(td_leg) if lg == leg]]
-            ax.plot(a[:, 0], a[:, 1], "o", color=_colour(i), ms=6, mfc="none", mew=1.2,
-                    label=leg)
-        for i in range(len(legs)):
-            ax.plot(feet[:, i, 0], feet[:, i, 1], "-", color=_colour(i), lw=0.7, alpha=0.7)
-        ax.plot(com[:, 0], com[:, 1], "-", color="white", lw=2.2)
-        ax.plot(com[:, 0], com[:, 1], "-", color="black", lw=1.0, label="CoM path")
-        sx, sy = heightmap.start
-        ax.plot([sx], [sy], "s", color="white", mec="black", ms=6, label="start")
-        if x0 <= heightmap.goal_x <= x1:
-            ax.axvline(heightmap.goal_x, color="cyan", ls="--", lw=1.5, label="goal")
-        ax.plot([end.x], [end.y], "*", color="red", mec="white", ms=16, label=f"end: {end.reason}")
-        if end.where is not None:
-            ax.plot([end.where[0]], [end.where[1]], "X", color="red", mec="white", ms=11,
-                    label="detail's point")
-        ax.set_xlim(x0, x1)
-        ax.set_ylim(y0, y1)
-        ax.set_aspect("equal")
-        ax.set_ylabel("y [m]")
-        ax.set_title(title, fontsize=9, loc="left")
-    axes[-1].set_xlabel("x [m]")
-    axes[0].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7, ncol=5,
-                   framealpha=0.8)
-    fig.suptitle(_title(data) + "\nx planned foothold, o actual touch-down (colour: the leg); "
-                 "red star: the CoM at the end; red X: the point the detail names", fontsize=9)
-    return fig
+    planned, actual = _per_leg(data)
+    return plots.trial_top_figure(plots.TopView(
+        panels=panels, window=win, legs=_legs(data),
+        planned=[p[:, :2] for p in planned], touchdowns=[a[:, :2] for a in actual],
+        feet=np.asarray(data.traj["foot_pos"], float)[k][..., :2],
+        com=np.asarray(data.traj["com"], float)[k][:, :2],
+        start=heightmap.start, goal_x=heightmap.goal_x, end=_end_point(end_mark(data)),
+        title=_title(data)))
 
 
 def side_figure(data: TrialData, heightmap: HeightMap, fall_angle: float | None = None
                 ) -> Figure:
     """side.png's figure (see the module docstring); ``fall_angle`` [rad], the trial's
     ``sim.fall_angle``, is drawn on the roll and pitch panel when the angles come near it."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     tr = data.traj
     k = thin(len(tr["time"]))
-    t = np.asarray(tr["time"], float)[k]
     com = np.asarray(tr["com"], float)[k]
     feet = np.asarray(tr["foot_pos"], float)[k]
     r = float(tr["foot_radius"])
-    legs = _legs(data)
-    td_t = np.asarray(tr["touchdown_time"], float)
-    td_leg = [str(v) for v in tr["touchdown_leg"]]
-    td_pos = np.asarray(tr["touchdown_pos"], float).reshape(-1, 3)
-    fh = data.plan.get("footholds", [])
-    end = end_mark(data)
     x0, x1, _, _ = view_window(data, heightmap)
-
-    fig = Figure(figsize=(10, 10))
-    FigureCanvasAgg(fig)
-    fig.subplots_adjust(left=0.08, right=0.98, top=0.90, bottom=0.05, hspace=0.45)
-    ax_x, ax_c, ax_f, ax_a = fig.subplots(4, 1, height_ratios=(1.5, 0.7, 1.2, 0.9))
-    # against x: terrain under the CoM path and under each foot's track
     ground = heightmap.height(com[:, 0], com[:, 1])
-    order = np.argsort(com[:, 0], kind="stable")
-    base = min(float(np.min(ground)), float(np.min(feet[..., 2])) - r) - 0.05
-    ax_x.fill_between(com[order, 0], base, ground[order], color="0.82", label="terrain under CoM")
-    ax_x.plot(com[order, 0], ground[order], "-", color="0.45", lw=1)
-    for i, leg in enumerate(legs):
-        f = feet[:, i]
-        ax_x.plot(f[:, 0], heightmap.height(f[:, 0], f[:, 1]), ":", color=_colour(i), lw=0.8)
-        ax_x.plot(f[:, 0], f[:, 2] - r, "-", color=_colour(i), lw=1, label=f"{leg} sole")
-    ax_x.plot(com[:, 0], com[:, 2], "-", color="black", lw=1.5, label="CoM")
-    for ax, along_x in ((ax_x, True), (ax_f, False)):
-        for i, leg in enumerate(legs):
-            pairs = [(f["x"] if along_x else f["t"], f["z"]) for f in fh if f.get("leg") == leg]
-            p = np.array(pairs, dtype=float).reshape(-1, 2)
-            ax.plot(p[:, 0], p[:, 1], "x", color=_colour(i), ms=6, mew=1.5)
-            sel = [j for j, lg in enumerate(td_leg) if lg == leg]
-            a = np.column_stack([td_pos[sel, 0] if along_x else td_t[sel], td_pos[sel, 2]])
-            ax.plot(a[:, 0], a[:, 1], "o", color=_colour(i), ms=6, mfc="none", mew=1.2)
-    if x0 <= heightmap.goal_x <= x1:
-        ax_x.axvline(heightmap.goal_x, color="cyan", ls="--", lw=1.5, label="goal")
-    ax_x.axvline(end.x, color="red", ls="--", lw=1)
-    ax_x.plot([end.x], [end.z], "*", color="red", mec="white", ms=14, label=f"end: {end.reason}")
-    if end.where is not None:
-        ax_x.plot([end.where[0]], [end.where[2]], "X", color="red", mec="white", ms=10,
-                  label="detail's point")
-    ax_x.set(xlim=(x0, x1), xlabel="x [m]", ylabel="z [m]")
-    ax_x.set_title("side view; dotted: terrain under each foot", fontsize=9, loc="left")
-    ax_x.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7, ncol=5,
-                framealpha=0.8)
-    # against time
-    ax_c.plot(t, com[:, 2], "-", color="black", lw=1.2)
-    ax_c.set_ylabel("CoM z [m]")
-    for i, leg in enumerate(legs):
-        ax_f.plot(t, feet[:, i, 2] - r, "-", color=_colour(i), lw=1, label=leg)
-    ax_f.set_ylabel("sole z [m]")
-    ax_f.set_title("feet: x planned touch-down (at its planned time), o actual",
-                   fontsize=9, loc="left")
-    ax_f.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7, ncol=len(legs),
-                framealpha=0.8)
     roll, pitch = roll_pitch(np.asarray(tr["base_quat"], float)[k])
-    ax_a.plot(t, np.degrees(roll), "-", color="tab:red", lw=1, label="roll")
-    ax_a.plot(t, np.degrees(pitch), "-", color="tab:blue", lw=1, label="pitch")
     peak = float(np.max(np.abs(np.concatenate([roll, pitch]))))
-    if fall_angle is not None and peak > 0.5 * fall_angle:
-        for s in (-1, 1):
-            ax_a.axhline(s * math.degrees(fall_angle), color="0.3", ls=":", lw=1)
-    ax_a.set(ylabel="trunk [deg]", xlabel="time [s]")
-    ax_a.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7, ncol=2,
-                framealpha=0.8)
-    for ax in (ax_c, ax_f, ax_a):
-        ax.axvline(end.t, color="red", ls="--", lw=1)
-        ax.grid(alpha=0.3)
-        if ax is not ax_a:
-            ax.sharex(ax_a)
-    ax_a.set_xlim(float(t[0]), float(t[-1]) + 0.02 * max(float(t[-1] - t[0]), 1e-3))
-    ax_x.grid(alpha=0.3)
-    fig.suptitle(_title(data), fontsize=9)
-    return fig
+    planned, actual = _per_leg(data)
+    return plots.trial_side_figure(plots.SideView(
+        x_window=(x0, x1), t=np.asarray(tr["time"], float)[k], com=com, ground=ground,
+        order=np.argsort(com[:, 0], kind="stable"),
+        base=min(float(np.min(ground)), float(np.min(feet[..., 2])) - r) - 0.05,
+        legs=_legs(data),
+        feet=np.stack([feet[..., 0], feet[..., 2] - r], axis=-1),
+        feet_ground=np.column_stack([heightmap.height(feet[:, i, 0], feet[:, i, 1])
+                                     for i in range(feet.shape[1])]),
+        planned=[p[:, [0, 3, 2]] for p in planned], touchdowns=[a[:, [0, 3, 2]] for a in actual],
+        roll=roll, pitch=pitch,
+        fall_angle=fall_angle if fall_angle is not None and peak > 0.5 * fall_angle else None,
+        goal_x=heightmap.goal_x, end=_end_point(end_mark(data)), title=_title(data)))
 
 
 def _save(fig: Figure, path: Path) -> None:
     """Write the figure's PNG atomically (a temporary file renamed over ``path``)."""
-    from locoplan.outdir import write_figure
-
-    write_figure(fig, path, format="png", dpi=DPI)
+    plots.save_png(fig, path, dpi=plots.TRIAL_DPI)
 
 
 SEEN_MAP = "map_seen.npz"
