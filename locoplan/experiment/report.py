@@ -16,6 +16,7 @@ from typing import Any
 
 import pandas as pd
 
+from locoplan import plots
 from locoplan.batch import store
 from locoplan.batch.report import (
     head_lines,
@@ -29,7 +30,6 @@ from locoplan.batch.report import (
 )
 from locoplan.batch.status import WALL_TIMEOUT, Status
 from locoplan.experiment.status import TRIAL_REASONS, Reason
-from locoplan.outdir import write_figure
 
 # Every unsuccessful outcome gets its column, seen or not: the trial's own reasons (all of
 # TRIAL_REASONS but reached_goal, in its order), then the sweep's statuses.
@@ -125,61 +125,35 @@ def compare(summary: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
     return out
 
 
+def _series(g: pd.DataFrame, label: str, key: str | None) -> plots.SweepSeries:
+    """One planner's (and other keys' values') line of a plot against ``key`` (None: a bar)."""
+    if key is not None:
+        g = g.assign(_x=pd.to_numeric(g[key])).sort_values("_x")
+    # clip: at a rate of 0 or 1 rounding can put the Wilson bound a hair past the rate
+    return plots.SweepSeries(
+        label=label, x=[label] if key is None else list(g["_x"]),
+        rate=list(g["success_rate"]),
+        rate_below=list((g["success_rate"] - g["success_ci_low"]).clip(lower=0)),
+        rate_above=list((g["success_ci_high"] - g["success_rate"]).clip(lower=0)),
+        successes=[int(k) for k in g["successes"]], trials=[int(n) for n in g["trials"]],
+        speed=list(100 * g["mean_velocity_mps"]), speed_std=list(100 * g["std_velocity_mps"]))
+
+
 def plot(summary: pd.DataFrame, grid_keys: list[str], out: Path) -> list[Path]:
     """PNGs of success rate (with Wilson interval) and speed against each numeric swept key,
-    one line per planner (and per value of the other swept keys); bars when none is numeric."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    one line per planner (and per value of the other swept keys); bars when none is numeric
+    (drawn by locoplan/plots.py)."""
     paths = []
     numeric: list[str | None] = [k for k in grid_keys if is_numeric(summary, k)]
     for key in numeric or [None]:
-        fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(10, 4))
         others = [k for k in grid_keys if k != key]
+        series = []
         for label, g in summary.groupby([*others, "planner"], dropna=False, sort=True):
             label = " ".join(map(str, label if isinstance(label, tuple) else (label,)))
-            if key is None:
-                x: Any = [label]
-            else:
-                g = g.assign(_x=pd.to_numeric(g[key])).sort_values("_x")
-                x = g["_x"]
-            # clip: at a rate of 0 or 1 rounding can put the Wilson bound a hair past the rate
-            err = [(g["success_rate"] - g["success_ci_low"]).clip(lower=0),
-                   (g["success_ci_high"] - g["success_rate"]).clip(lower=0)]
-            kind = ax_s.bar if key is None else ax_s.errorbar
-            opts = {"marker": "o", "capsize": 3} if key is not None else {}
-            drawn = kind(x, g["success_rate"], yerr=err, label=label, **opts)
-            if key is None:  # successes of trials, above the interval
-                ax_s.bar_label(drawn, labels=[f"{int(k)}/{int(n)}" for k, n in
-                                              zip(g["successes"], g["trials"], strict=True)],
-                               padding=2, fontsize=8)
-            speed = 100 * g["mean_velocity_mps"]
-            if key is None:  # a planner without successes keeps its place on the axis, marked
-                drawn = ax_v.bar(x, speed.fillna(0), yerr=100 * g["std_velocity_mps"].fillna(0),
-                                 label=label)
-                ax_v.bar_label(drawn, labels=["no successes" if math.isnan(v) else ""
-                                              for v in speed], padding=2, fontsize=8)
-            else:
-                ax_v.errorbar(x, speed, yerr=100 * g["std_velocity_mps"].fillna(0), label=label,
-                              **opts)
-        ax_s.set(ylabel="success rate (95 % Wilson interval)", ylim=(0, 1.12))
-        ax_v.set(ylabel="mean speed of successes [cm/s] (± std)")
-        for ax in (ax_s, ax_v):
-            ax.set_xlabel(key or "planner")
-            ax.grid(alpha=0.3)
-            if key is None:  # one bar per label: slanted, so that long names do not overlap
-                ax.tick_params(axis="x", labelrotation=30, labelsize=8)
-                plt.setp(ax.get_xticklabels(), ha="right", rotation_mode="anchor")
-        if key is not None:  # the bars are labelled on the axis already
-            ax_s.legend(fontsize=8)
-        fig.tight_layout()
+            series.append(_series(g, label, key))
         name = re.sub(r"[^A-Za-z0-9_.]+", "_", key) if key else "planners"
-        path = out / f"plot_{name}.png"
-        write_figure(fig, path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(plots.save_png(plots.sweep_figure(key, series), out / f"plot_{name}.png",
+                                    dpi=plots.SWEEP_DPI))
     return paths
 
 
