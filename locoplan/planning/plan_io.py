@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from locoplan.outdir import atomic_write_text, write_figure
+from locoplan import plots
+from locoplan.outdir import atomic_write_text
 from locoplan.planning.plan import PhasePlan
 
 SAMPLES_PER_PHASE = 10
@@ -64,12 +65,8 @@ def write_plan_json(path: str | Path, plans: list[PhasePlan],
 
 
 def plot_plan(path: str | Path, record: dict[str, Any], costmap, margin: float = 0.5) -> None:
-    """plan.png: footholds, CoP and CoM paths over the cost map (matplotlib, Agg)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    """plan.png: footholds, CoP and CoM paths over the cost map, within ``margin`` [m] of the
+    paths and footholds (drawn by locoplan/plots.py)."""
     hm = costmap.heightmap
     com = np.asarray(record["com"]).reshape(-1, 3)
     cop = np.asarray(record["cop"]).reshape(-1, 3)
@@ -78,24 +75,10 @@ def plot_plan(path: str | Path, record: dict[str, Any], costmap, margin: float =
     ys = [c[2] for c in record["com"]] + [f["y"] for f in fh]
     x0, x1 = (min(xs) - margin, max(xs) + margin) if xs else (hm.x_min, hm.x_max)
     y0, y1 = (min(ys) - margin, max(ys) + margin) if ys else (hm.y_min, hm.y_max)
-    fig, ax = plt.subplots(figsize=(max(6.0, 2.5 * (x1 - x0)), max(3.0, 2.5 * (y1 - y0))))
-    im = ax.imshow(costmap.total, origin="lower", cmap="viridis", vmin=0, vmax=1,
-                   extent=(hm.x_min, hm.x_max, hm.y_min, hm.y_max), interpolation="nearest")
-    fig.colorbar(im, ax=ax, label="terrain cost")
-    ax.plot(com[:, 1], com[:, 2], "w-", lw=1.5, label="CoM")
-    ax.plot(cop[:, 1], cop[:, 2], "r-", lw=1.0, label="CoP")
-    colors = {"lf": "tab:orange", "rf": "tab:pink", "lh": "tab:cyan", "rh": "white"}
-    for leg, c in colors.items():
-        pts = [(f["x"], f["y"]) for f in fh if f["leg"] == leg]
-        if pts:
-            a = np.array(pts)
-            ax.plot(a[:, 0], a[:, 1], "o", mfc="none", mec=c, ms=7, mew=1.5, label=leg)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.legend(loc="upper right", fontsize=7, ncol=3)
-    fig.tight_layout()
-    write_figure(fig, path, dpi=120)
-    plt.close(fig)
+    cost = plots.Grid(costmap.total, (hm.x_min, hm.x_max, hm.y_min, hm.y_max), "",
+                      "terrain cost", {"cmap": "viridis", "vmin": 0, "vmax": 1})
+    legs = {str(f["leg"]) for f in fh}
+    footholds = {leg: np.array([(f["x"], f["y"]) for f in fh if f["leg"] == leg])
+                 for leg in legs}
+    fig = plots.plan_figure(cost, (x0, x1, y0, y1), com[:, 1:], cop[:, 1:], footholds)
+    plots.save_png(fig, path, dpi=plots.PLAN_DPI)
