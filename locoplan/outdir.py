@@ -4,9 +4,10 @@ run created; write every result file atomically.
 Every command that writes (plan, sweep, report, bench) checks its output folder first, so that an
 unusable one (an existing file, a path under a file, a read-only place) is one line and exit
 code 2 before anything runs or is written. Every file a command writes goes through
-:func:`atomic_write_bytes` (text, NumPy archives and figures too): a reader, a resumed sweep
-after SIGKILL or a user after a full disk sees the old file or the whole new one, never a 0-byte
-or truncated one; a failed write is a :class:`~locoplan.errors.WriteError` naming the file.
+:func:`atomic_write_bytes` (text, NumPy archives, and figures through
+:func:`locoplan.plots.save_png`): a reader, a resumed sweep after SIGKILL or a user after a full
+disk sees the old file or the whole new one, never a 0-byte or truncated one; a failed write is
+a :class:`~locoplan.errors.WriteError` naming the file.
 """
 
 from __future__ import annotations
@@ -70,15 +71,6 @@ def write_npz(path: Path | str, **arrays: Any) -> None:
 
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
-    atomic_write_bytes(path, buf.getvalue())
-
-
-def write_figure(fig: Any, path: Path | str, **savefig: Any) -> None:
-    """``fig.savefig(path, **savefig)``, atomically (rendered in memory; the format from the
-    file's suffix unless given)."""
-    buf = io.BytesIO()
-    savefig.setdefault("format", Path(path).suffix.lstrip(".") or "png")
-    fig.savefig(buf, **savefig)
     atomic_write_bytes(path, buf.getvalue())
 
 

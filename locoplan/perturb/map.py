@@ -43,6 +43,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from locoplan import plots
 from locoplan.errors import ConfigError
 from locoplan.terrain.costmap import CostMap
 from locoplan.terrain.heightmap import HeightMap
@@ -318,37 +319,18 @@ class PerceivedMap:
 
 
 def write_map_picture(path: str | Path, true_map: HeightMap, seen: HeightMap,
-                      com_path: NDArray | None = None, *, dpi: int = 100) -> Path:
+                      com_path: NDArray | None = None, *, dpi: int = plots.MAP_DPI) -> Path:
     """map_seen.png: the true map, the map the planner saw last and their difference (seen -
-    true), stacked, with the CoM path. Uses matplotlib's object API (safe in workers)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    path = Path(path)
+    true), stacked, with the CoM path; the heights on one colour scale (drawn by
+    locoplan/plots.py)."""
     ext = (true_map.x_min, true_map.x_max, true_map.y_min, true_map.y_max)
-    aspect = (ext[3] - ext[2]) / max(ext[1] - ext[0], 1e-9)
-    fig = Figure(figsize=(9.0, 3 * max(1.2, 9.0 * aspect * 0.85) + 0.6), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(3, 1, sharex=True, sharey=True)
     lo = float(min(true_map.z.min(), seen.z.min()))
     hi = float(max(true_map.z.max(), seen.z.max()))
     diff = seen.z - true_map.z
     lim = max(float(np.abs(diff).max()), 1e-6)
-    panels = ((true_map.z, "true map (the simulator's)", "height [m]",
-               {"cmap": "terrain", "vmin": lo, "vmax": hi}),
-              (seen.z, "map the planner saw last", "height [m]",
-               {"cmap": "terrain", "vmin": lo, "vmax": hi}),
-              (diff, "seen - true", "[m]", {"cmap": "RdBu_r", "vmin": -lim, "vmax": lim}))
-    for ax, (grid, title, label, kw) in zip(axes, panels, strict=True):
-        im = ax.imshow(grid, origin="lower", extent=ext, interpolation="nearest", **kw)
-        fig.colorbar(im, ax=ax, label=label, shrink=0.9)
-        if com_path is not None and len(com_path):
-            ax.plot(com_path[:, 0], com_path[:, 1], "k-", lw=1)
-        ax.set_title(title)
-        ax.set_ylabel("y [m]")
-        ax.set_aspect("equal")
-    axes[-1].set_xlabel("x [m]")
-    from locoplan.outdir import write_figure
-
-    write_figure(fig, path, dpi=dpi)
-    return path
+    heights = {"cmap": "terrain", "vmin": lo, "vmax": hi}
+    panels = (plots.Grid(true_map.z, ext, "true map (the simulator's)", "height [m]", heights),
+              plots.Grid(seen.z, ext, "map the planner saw last", "height [m]", heights),
+              plots.Grid(diff, ext, "seen - true", "[m]",
+                         {"cmap": "RdBu_r", "vmin": -lim, "vmax": lim}))
+    return plots.save_png(plots.map_error_figure(panels, com_path), path, dpi=dpi)
