@@ -1,7 +1,8 @@
 """The batch engine (locoplan/batch/) knows nothing of robots: none of its modules imports the
-robot, its planning, control, simulation, terrain, perturbations, scenario or trial code, and
-importing all of it loads none of them (nor MuJoCo or Pinocchio). locoplan's trial reaches it
-through a TrialRunner (locoplan/experiment/sweep.py)."""
+robot, its planning, control, simulation, terrain, perturbations, scenario or trial code, nor
+locoplan's figures (locoplan/plots.py), and importing all of it loads none of them (nor MuJoCo,
+Pinocchio or matplotlib). locoplan's trial reaches it through a TrialRunner
+(locoplan/experiment/sweep.py)."""
 
 from __future__ import annotations
 
@@ -38,6 +39,7 @@ def test_no_batch_module_imports_robot_code():
     assert len(paths) >= 7  # __init__, status, grid, store, executors, progress, report, sweep
     for path in paths:
         assert not _robot_side(_imports(path)), f"batch/{path.name} imports robot code"
+        assert "locoplan.plots" not in _imports(path), f"batch/{path.name} draws"
 
 
 def test_the_boundary_check_sees_a_robot_import():
@@ -57,4 +59,4 @@ def test_importing_the_whole_engine_loads_no_robot_code():
                                            cwd=PACKAGE.parent).stdout))
     assert set(mods) <= loaded
     assert not _robot_side(loaded)
-    assert not {"mujoco", "pinocchio", "cma", "numba"} & loaded
+    assert not {"mujoco", "pinocchio", "cma", "numba", "matplotlib", "locoplan.plots"} & loaded

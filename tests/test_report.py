@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import math
 
+import cv2
 import pytest
 
 from locoplan.batch import store
@@ -103,6 +104,7 @@ def test_report_files_and_the_coupled_versus_decoupled_comparison(tmp_path):
     assert cells[0] == "0.1" and cells[3] == "50" and cells[6] == "2"
     png = tmp_path / "plot_terrain.width.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert cv2.imread(str(png)).shape[:2] == (440, 1100)  # 10 x 4 in at 110 pixels per inch
     assert "`00000000000" in text  # the error and timeout trials are listed
 
 
@@ -112,7 +114,7 @@ def test_report_with_a_single_planner_and_no_numeric_key(tmp_path):
     path = write_report(_sweep(tmp_path, recs))
     text = path.read_text()
     assert "Coupled versus decoupled" not in text
-    assert (tmp_path / "plot_planners.png").exists()
+    assert cv2.imread(str(tmp_path / "plot_planners.png")).shape[:2] == (440, 1100)
     with open(tmp_path / "report.csv", newline="") as f:
         (row,) = list(csv.DictReader(f))
     assert (row["trials"], float(row["success_rate"])) == ("4", 0.5)

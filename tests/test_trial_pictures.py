@@ -13,6 +13,7 @@ import math
 import sys
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -68,6 +69,9 @@ def test_a_failed_trial_of_a_sweep_keeps_its_plan_and_pictures(kept):
     plan = json.loads((kept / "plan.json").read_text())
     assert len(plan["planning_ms"]) == rec["replans"]
     assert not list(kept.glob(".*.tmp"))  # atomic writes leave no temporaries
+    top, side = (cv2.imread(str(kept / n)) for n in PICTURES)  # whole PNGs, OpenCV reads them
+    assert side.shape[:2] == (1000, 1000)  # 10 x 10 in at 100 pixels per inch
+    assert top.shape[1] == 1000 and top.shape[0] > 400  # 10 in wide; two panels stacked
 
 
 @pytest.mark.slow
