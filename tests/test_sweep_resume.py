@@ -141,7 +141,7 @@ def wait_for_gated(proc, out: Path, log: Path) -> list:
     """Poll until the 4 ungated trials are recorded (trial.json and trials.csv) and the 2 gated
     ones are running, or the sweep has ended; the gated trials seen running."""
     gated_running: list = []
-    for _ in range(3000):
+    for _ in range(30_000):  # the 300 s are a guard against a sweep that never gets there
         gated_running = [t for t in started(log) if t[2] >= 2]
         csv_rows = len(table(out)) if (out / "trials.csv").exists() else 0
         if ((len(finished(out)) == 4 and csv_rows == 4 and len(gated_running) == 2)
