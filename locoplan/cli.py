@@ -77,9 +77,6 @@ def plan(
 
     try:
         cfg = compose_config(overrides or [])
-        # the compiled objective's module (numba: ~0.5 s to import) before the clocks of the
-        # replans start, as when importing the planner imported it (planning/coupled.py)
-        import locoplan.planning.kernel  # noqa: F401
         if no_sim:
             if video:
                 raise LocoplanError("--video", "needs a simulation (drop --no-sim)")

@@ -143,27 +143,3 @@ def test_a_nested_group_override_composes_as_hydra_composes_it(tmp_path, monkeyp
     for ov in (["+terrain/extras=bump"], ["+terrain/extras=bump", "terrain.width=0.2"]):
         assert _composed(ov, cache=cache) == _composed(ov) == by_hydra(ov), ov
     assert "bump" not in _composed(["+terrain/extras=bump"], cache=cache)[0]  # a group, added
-
-
-@pytest.mark.slow  # a fresh interpreter, ~3 s
-def test_validating_a_grid_does_not_import_the_compiled_objective():
-    """The sweep's parent validates every grid point (planners built) without numba's import
-    (~0.5 s of its serial start); the fork server loads the kernel for the trials, and a trial
-    still plans with it."""
-    import subprocess
-    import sys
-
-    code = (
-        "import sys\n"
-        "from locoplan.config import compose_config\n"
-        "from locoplan.experiment.trial import validate_config\n"
-        "for p in ('coupled', 'decoupled', 'nominal'):\n"
-        "    validate_config(compose_config(['terrain=flat', f'planner={p}']))\n"
-        "assert 'numba' not in sys.modules and 'locoplan.planning.kernel' not in sys.modules\n"
-        "from locoplan.planning.rollout import rollout_plans\n"
-        "plans, _ = rollout_plans(compose_config(['terrain=flat', 'terrain.goal_x=0.5']), 2)\n"
-        "assert len(plans) == 2 and 'locoplan.planning.kernel' in sys.modules\n"
-    )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=300, check=False)
-    assert r.returncode == 0, r.stderr[-2000:]

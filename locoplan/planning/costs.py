@@ -11,11 +11,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-TERMS = ("step_duration", "step_length", "velocity", "energy", "terrain", "holes", "stability",
-         "pendulum", "capture", "region", "reach", "swing_speed", "box", "clearance", "next_swing")
-"""The cost terms (``planner.weights`` keys), in the order of the compiled objective's (P,
-len(TERMS)) output (planning/kernel.py)."""
-
 
 def step_duration(t_end: NDArray, t_nominal: NDArray) -> NDArray:
     """Seed eq. 4: (sum_i (t_i - t_i^nom))^2 [s^2].

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, cast
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from locoplan.control.params import ControllerParams
-from locoplan.planning import cart_table, costs, support
+from locoplan.planning import cart_table, costs, kernel, support
 from locoplan.planning.gait import Gait
 from locoplan.planning.horizon import (
     CCW,
@@ -31,13 +31,6 @@ from locoplan.planning.optimizer import CMASettings, minimize
 from locoplan.planning.params import CoupledParams
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Layout, make_layout
-
-if TYPE_CHECKING:
-    from locoplan.planning.kernel import KernelProblem
-
-# planning/kernel.py (numba: ~0.5 s of CPU to import) is imported where it is called, so that
-# what only builds a planner (a sweep's validation of its grid, in the parent) does not pay for
-# it; the fork server preloads it for the trials (experiment/sweep.py).
 
 
 def _readonly(a: NDArray) -> NDArray:
@@ -174,10 +167,8 @@ class CoupledPlanner:
             self._grid_cache = (src, grids)
         return grids
 
-    def kernel_problem(self, pb: Problem) -> KernelProblem:
+    def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
         """The compiled objective's view of pb (planning/kernel.py): the same model and terms."""
-        from locoplan.planning import kernel
-
         layout, state, model, hm = pb.layout, pb.state, self.model, self.hm
         H = layout.horizon
         R = rot2(state.yaw)
@@ -234,7 +225,7 @@ class CoupledPlanner:
             hips=np.ascontiguousarray(np.column_stack(
                 [model.hips_rel, model.hfe_lo, model.hfe_hi, model.knee_sign])),
             params=params,
-            weights=np.array([self.params.weights.get(k, 0.0) for k in costs.TERMS]),
+            weights=np.array([self.params.weights.get(k, 0.0) for k in kernel.TERMS]),
             flags=np.array([pb.xi_ref is not None, pb.fixed_footholds is not None,
                             pb.anchors is not None, model.rule_code, model.lateral_from_path],
                            dtype=i64),
@@ -499,8 +490,6 @@ class CoupledPlanner:
 
     def optimize(self, pb: Problem):
         """CMA-ES from pb.u0; returns (best u (n,), optimizer Result)."""
-        from locoplan.planning import kernel
-
         kp = self.kernel_problem(pb)
 
         def objective(z: NDArray) -> NDArray:
@@ -526,14 +515,12 @@ class CoupledPlanner:
 
     def to_plan(self, u: NDArray, pb: Problem, ms: float, res) -> PhasePlan:
         """The PhasePlan of one parameter vector u (n,)."""
-        from locoplan.planning import kernel
-
         # one rollout of u (row 0) and of the initial guess (row 1, for what CMA-ES changed);
         # the cost terms of u from the compiled objective (== the numpy terms to 1e-9,
         # tests/test_kernel.py), without its box term: u is inside its box
         traj = self.simulate(np.stack([u, pb.u0]), pb, costs=False)
         _, out = kernel.objective(u[None, :], np.zeros(1), self.kernel_problem(pb))
-        terms = {k: out[:, i] for i, k in enumerate(costs.TERMS) if k != "box"}
+        terms = {k: out[:, i] for i, k in enumerate(kernel.TERMS) if k != "box"}
         w = self.params.weights
         total = cast(NDArray, sum(w.get(k, 0.0) * val for k, val in terms.items()))
         layout, state = pb.layout, pb.state

@@ -28,9 +28,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from locoplan.planning.costs import TERMS  # the order of the kernel's (P, len(TERMS)) output
-
 GRAVITY = 9.81  # [m/s^2], as planning/cart_table.py
+
+TERMS = ("step_duration", "step_length", "velocity", "energy", "terrain", "holes", "stability",
+         "pendulum", "capture", "region", "reach", "swing_speed", "box", "clearance", "next_swing")
+"""Order of the terms in the kernel's (P, len(TERMS)) output."""
 
 
 @dataclass(frozen=True)
