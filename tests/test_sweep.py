@@ -195,3 +195,22 @@ def test_the_checks_count_is_erased_on_a_terminal_and_silent_for_a_small_grid():
         bar.update()
     bar.close()
     assert small.getvalue() == ""
+
+
+@pytest.mark.slow  # 240 stand-in trials, ~20 s
+def test_many_quick_trials_on_four_jobs_are_never_recorded_as_crashed(configs, tmp_path):
+    """Each worker's exit status is read once (executors._wait_exit): with multiprocessing's
+    fork server, a Process.start() in one thread polling a child another thread is joining made
+    the loser record exit code 255, a finished trial as "crashed" (2 of 300 such trials on this
+    project's loaded machine before the fix, 0 of 600 after; this test failed 1 run in 3 there
+    without it). It can pass by chance without the fix, never fail with it."""
+    import io
+
+    from locoplan.batch import store
+
+    out = tmp_path / "s"
+    run_sweep(["planner=coupled,decoupled", "terrain.width=0.1,0.2,0.3"], "q", 40, out_dir=out,
+              jobs=4, trial_fn=st.fn("fake"), progress=io.StringIO())
+    recs = store.load_records(out)
+    assert len(recs) == 240
+    assert [r.get("error") for r in recs if r.get("status") != "ok"] == []

@@ -324,10 +324,9 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
         if proc is None:
             return Outcome(task.trial_id, {"status": Status.INTERRUPTED})
         try:
-            proc.join(timeout=task.timeout_s)
-            if proc.exitcode is None:
+            if not _wait_exit(proc, live, task.timeout_s):
                 proc.kill()
-                proc.join()
+                _wait_exit(proc, live, None)
                 timed_out = True
             rc = int(proc.exitcode)
         finally:
@@ -342,6 +341,22 @@ def run_isolated(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
     record = _classify(rc, timed_out, result, log_text, task.timeout_s)
     record["worker_s"] = round(elapsed, 3)
     return Outcome(task.trial_id, record, log_text)
+
+
+def _wait_exit(proc: Any, live: LiveProcesses, timeout: float | None) -> bool:
+    """Wait up to ``timeout`` [s] (None: no limit) for the worker to end; True if it has. Its
+    exit status is then read under ``live.lock``, as :meth:`LiveProcesses.start` starts
+    processes: ``Process.start()`` polls every child of this process, and two threads reading
+    one fork-server child's status race, the loser setting exit code 255 over the real one
+    (CPython gh-130895, gh-140867). Unguarded, 2 of 300 stand-in trials of a 4-job sweep on
+    this loaded machine were recorded as crashed ("exited with code 255 without a result")."""
+    from multiprocessing.connection import wait
+
+    if not wait([proc.sentinel], timeout):
+        return False
+    with live.lock:
+        proc.join()  # the status is there: read at once, by this thread alone
+    return True
 
 
 def run_with_retries(task: TrialTask, live: LiveProcesses | None = None) -> Outcome:
