@@ -202,13 +202,13 @@ _MAX_BASES = 256
 
 
 def _files_signature(dirs: Sequence[Path]) -> str:
-    """A digest of every file below the config folders: names and contents (a modification
-    time can stay the same over two quick edits)."""
+    """A digest of every config file (``*.yaml``, what Hydra reads) below the config folders:
+    names and contents (a modification time can stay the same over two quick edits)."""
     import hashlib
 
     h = hashlib.blake2b(digest_size=16)
     for root in dirs:
-        for p in sorted(root.rglob("*")):
+        for p in sorted(root.rglob("*.yaml")):
             try:
                 data = p.read_bytes() if p.is_file() else None
             except OSError:  # removed meanwhile, or unreadable: Hydra will say so
