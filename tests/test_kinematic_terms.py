@@ -4,6 +4,8 @@ executed swing trajectory."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import mujoco
 import numpy as np
 import pytest
@@ -402,3 +404,51 @@ def test_stance_reach_guard_lowers_the_trunk_just_enough_for_a_foot_left_below()
     ex.feet["lh"] = feet["lh"]
     assert ex._stance_drop(0.1, com, rot, None) == pytest.approx(drop - rate * 0.1)
     assert ex._stance_drop(10.0, com, rot, None) == 0.0
+
+
+def test_the_swing_contact_state_machine_lifts_lands_retries_and_reaches():
+    """The executor's touch-down rules (control/executor.py, what the trial loop asks it each
+    tick): a foot still on the ground at lift-off is no hit; once it has left the ground a hit
+    before controller.early_touchdown of the swing is a step reflex (higher, retried), a hit
+    after it a landing (a stance foot from then on); at the phase end a foot not down keeps
+    reaching for controller.late_reach_time, once."""
+    from locoplan.config import compose_config
+    from locoplan.control.executor import PhaseExecutor
+    from locoplan.planning.gait import gait_from_config
+    from locoplan.planning.plan import Phase
+    from locoplan.robot.model import load_robot
+    from locoplan.scenario import Scenario
+
+    cfg = compose_config(["terrain=flat"])
+    robot = load_robot(cfg.robot)
+    sc = Scenario(cfg)
+    feet = {leg: robot.nominal_feet[leg] + [0.3, 0.0, robot.base_height] for leg in robot.legs}
+    ex = PhaseExecutor(robot, sc.heightmap, gait_from_config(cfg.gait), sc.controller, feet)
+    stance = {k: v - [0, 0, robot.foot_radius] for k, v in feet.items()}
+    z = np.zeros(2)
+    ph = Phase(index=0, swing_leg="lh", t_start=10.0, duration=0.5, com0=np.array([0.3, 0.0]),
+               vel0=z, cop0=np.array([0.3, 0.0]), cop_shift=z, height=robot.com_height,
+               foothold=stance["lh"] + [0.1, 0.0, 0.0], stance=stance)
+    ex.start_phase(ph, None)
+    frac = sc.controller.early_touchdown
+    foot = feet["lh"].copy()
+    assert not ex.observe_swing(10.01, True, foot)  # still on the ground as it lifts: no hit
+    assert ex.reflexes == 0 and not ex.airborne
+    assert not ex.observe_swing(10.05, False, foot + [0.01, 0, 0.03]) and ex.airborne
+    apex = ex.apex
+    t_hit = 10.0 + 0.5 * frac * 0.5  # halfway to the landing window
+    assert not ex.observe_swing(t_hit, True, foot + [0.02, 0, 0.02])
+    assert ex.reflexes == 1 and ex.apex > apex and not ex.airborne  # higher, retried
+    assert ex.touched_at is None
+    t_land = 10.0 + 0.5 * frac + 0.01
+    down = foot + [0.1, 0.0, 0.0]
+    assert ex.observe_swing(t_land, True, down)  # past the window: it has landed
+    assert ex.touched_at == t_land
+    np.testing.assert_array_equal(ex.feet["lh"], down)
+    assert not ex.observe_swing(t_land + 0.01, False, down + [0, 0, 0.05])  # landed stays
+    assert ex.end_or_reach(10.5) is None  # down already: the phase ends
+
+    ex.start_phase(replace(ph, t_start=11.0), None)  # this swing is not down at its end
+    reach = sc.controller.late_reach_time
+    assert ex.end_or_reach(11.5) == pytest.approx(11.5 + reach) and ex.reaching
+    assert ex.end_or_reach(11.5 + reach) is None and not ex.reaching  # once

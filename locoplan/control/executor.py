@@ -68,6 +68,11 @@ class PhaseExecutor:
         self.reflex_lift = params.reflex_lift
         self.reflexes = 0
         self.airborne = False
+        # A swing foot touching the ground past this fraction of its swing has landed (our
+        # choice, controller.early_touchdown); reaching: past the phase's end, still reaching
+        # down for a foot not down yet (end_or_reach)
+        self.early_frac = params.early_touchdown
+        self.reaching = False
         self._swing_t0 = 0.0
         self._swing_T = 1.0
         # Swing HFE guard: the swing reference is lowered (towards the lower of its lift-off and
@@ -180,6 +185,41 @@ class PhaseExecutor:
         self.apex = max(self.apex, apex) + self.reflex_lift
         left = self.phase.t_end - t
         self._swing_t0, self._swing_T = t, max(left, self.phase.duration / 3)
+
+    def stand(self, phase: Phase, shift_to: NDArray) -> None:
+        """Begin the standing phase (no swing): the CoM moves quasi-statically to ``shift_to``
+        (2,) [m], the first CoP of the walk."""
+        self.start_phase(phase, None)
+        self.shift_to = shift_to
+
+    def end_or_reach(self, t: float) -> float | None:
+        """At the phase's end (time ``t`` [s]): None if it ends now; for a swing foot not down
+        yet, once, the time [s] until which it keeps reaching down instead
+        (controller.late_reach_time)."""
+        if self.active.swing_leg is not None and self.touched_at is None and not self.reaching:
+            self.reaching = True
+            return t + self.reach_time
+        self.reaching = False
+        return None
+
+    def observe_swing(self, t: float, touching: bool, centre: NDArray) -> bool:
+        """One control tick's contact of the swing foot: ``touching`` the ground or not, its
+        centre ``centre`` [m] as the controller sees it. Off the ground, it has left it; on the
+        ground past controller.early_touchdown of its swing, it has landed (True: a stance foot
+        from now, :meth:`early_touchdown`); on something before that, after leaving the ground,
+        it lifts higher and retries (:meth:`step_reflex`). False but for a landing, and
+        always once it has landed or in a phase without a swing."""
+        ph = self.active
+        if ph.swing_leg is None or self.touched_at is not None:
+            return False
+        if not touching:
+            self.airborne = True
+        elif t - ph.t_start > self.early_frac * ph.duration:
+            self.early_touchdown(t, centre)
+            return True
+        elif self.airborne:
+            self.step_reflex(t, centre)
+        return False
 
     def early_touchdown(self, t: float, centre: NDArray) -> None:
         """The swing foot touched the ground before the phase end: it becomes a stance foot."""

@@ -124,7 +124,6 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     touchdowns: list[tuple[str, np.ndarray]] = []
     touchdown_t: list[float] = []  # [s] when each of touchdowns landed
     foothold_err: list[float] = []  # [m] horizontal planned-vs-actual touch-down distance
-    late_reach = False
     planning_ms: list[float] = []
     log: dict[str, list] = {k: [] for k in ("time", "qpos", "qvel", "contacts", "com", "feet")}
     sites = np.array([robot.leg_index[leg].site for leg in robot.legs])
@@ -132,8 +131,6 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
     reason = None
     landed = None
     true_feet: dict[str, np.ndarray] = {}  # [m] where each foot truly landed (foot centre)
-    # A swing foot touching the ground past this fraction of its swing has landed (our choice).
-    early_frac = sc.controller.early_touchdown
     # Standing phase: a zero-length-swing "stance" reference at the initial CoM.
     stand = Phase(
         index=-1, swing_leg=None, t_start=0.0, duration=settle, com0=com0[:2].copy(),
@@ -141,10 +138,10 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         height=robot.com_height, foothold=None,
         stance={k: v - [0, 0, robot.foot_radius] for k, v in feet0.items()},
     )
-    ex.start_phase(stand, None)
-    ex.shift_to = first_support_point(gait, stand.stance, sc.planner.stability_margin)
+    shift_to = first_support_point(gait, stand.stance, sc.planner.stability_margin)
+    ex.stand(stand, shift_to)
     phase_end = settle
-    cop = ex.shift_to.copy()
+    cop = shift_to.copy()
     k_next = 0
     com_now = ctrl.com_state(obs)
     try:
@@ -156,12 +153,11 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
                         ex.touchdown(leg, obs.site_xpos[robot.leg_index[leg].site])
                         true_feet[leg] = d.site_xpos[robot.leg_index[leg].site].copy()
                         monitor.set_foot_reference(leg, true_feet[leg][2] - robot.foot_radius)
-                sw = ex.active.swing_leg
-                if sw is not None and ex.touched_at is None and not late_reach:
-                    late_reach = True  # not down yet: keep reaching for a bounded time
-                    phase_end = t + ex.reach_time
+                reach_until = ex.end_or_reach(t)  # a swing foot not down yet keeps reaching
+                if reach_until is not None:
+                    phase_end = reach_until
                     continue
-                late_reach = False
+                sw = ex.active.swing_leg
                 if sw is not None:
                     if ex.touched_at is None:
                         ex.touchdown(sw, obs.site_xpos[robot.leg_index[sw].site])
@@ -216,17 +212,11 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["feet"].append(d.site_xpos[sites])
             fc = monitor.foot_contacts(d)
             sw = ex.active.swing_leg
-            if sw is not None and ex.touched_at is None:
-                if not fc[sw]:
-                    ex.airborne = True
-                elif sim.time - ex.active.t_start > early_frac * ex.active.duration:
-                    ex.early_touchdown(sim.time, obs.site_xpos[robot.leg_index[sw].site])
-                    true_feet[sw] = d.site_xpos[robot.leg_index[sw].site].copy()
-                    if late_reach:
-                        phase_end = sim.time  # landed while reaching down: next phase now
-                elif ex.airborne:
-                    # it had left the ground and hit something mid-swing: lift higher, retry
-                    ex.step_reflex(sim.time, obs.site_xpos[robot.leg_index[sw].site])
+            if sw is not None and ex.observe_swing(sim.time, fc[sw],
+                                                   obs.site_xpos[robot.leg_index[sw].site]):
+                true_feet[sw] = d.site_xpos[robot.leg_index[sw].site].copy()  # it landed
+                if ex.reaching:
+                    phase_end = sim.time  # landed while reaching down: next phase now
             log["contacts"].append([fc[leg] for leg in robot.legs])
             reason = monitor.check(d, float(com[0]), ctrl.demanded)
     except SimulationDiverged as exc:
