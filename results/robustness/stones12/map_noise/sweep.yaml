@@ -1,5 +1,5 @@
-name: s12_noise
-started: '2026-12-18T14:12:47+00:00'
+name: robustness_map_noise_stones12
+started: '2026-12-21T16:33:44+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=stepping_stones
@@ -28,17 +28,19 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
+  commit: 7264bfa4a819cee3eb3dbd7d6a613f80bdc6490f
   dirty: false
 versions:
   python: 3.11.7
   locoplan: 0.1.0
   numpy: 2.4.6
   scipy: 1.17.1
-  mujoco: 4.1.0
+  mujoco: 4.2.0
   pin: 4.1.0
   cma: 4.6.0
   piqp: 0.7.0
+  numba: 0.68.1
+  llvmlite: 0.50.0
   opencv-python-headless: 5.1.0.95
   hydra-core: 1.3.8
   omegaconf: 2.3.1
@@ -139,6 +141,7 @@ base_config:
     lateral_from_path: true
     foothold_search_step: 0.02
     swing_speed_max: 1.8
+    leg_clearance: 0.02
     pendulum_length:
     - 0.48
     - 0.64
@@ -159,6 +162,8 @@ base_config:
       region: 10000.0
       reach: 10000.0
       swing_speed: 10000.0
+      clearance: 10000.0
+      next_swing: 10000.0
       capture: 1000.0
       box: 10.0
     cma:
@@ -211,6 +216,11 @@ base_config:
     apex_window:
     - 0.35
     - 0.65
+    swing_clearance: 0.03
+    swing_apex_extra: 0.15
+    swing_noise_sigmas: 3.0
+    stance_reach: 0.66
+    stance_rise_rate: 0.2
     reflex_lift: 0.05
   errors:
     map:
@@ -264,6 +274,7 @@ base_config:
     fall_height: 0.3
     fall_angle: 0.6
     friction: 0.7
+    terrain_geoms: true
   scoring:
     torque_tolerance_s: 0.02
     joint_range_tolerance: 0.01
@@ -290,16 +301,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-18T14:00:28+00:00'
-  overrides:
-  - planner=coupled,decoupled
-  - terrain=stepping_stones
-  - terrain.pos_jitter=0.12
-  - errors.map.noise_std=0.01,0.02,0.03
-  seeds: 10
-  git:
-    commit: 91f8015ff3e00c5a17d12a556cabc518dcf191bd
-    dirty: false
-zero_point: the 40 trials of s12_offset with errors.map.offset_xy=0 (no error model
-  on), copied here as errors.map.noise_std=0
+previous_runs: []
