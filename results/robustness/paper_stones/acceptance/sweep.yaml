@@ -1,5 +1,5 @@
 name: acceptance
-started: '2026-12-18T19:27:59+00:00'
+started: '2026-12-21T16:45:29+00:00'
 overrides:
 - planner=coupled
 - terrain=paper_stones
@@ -20,17 +20,19 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 7bc54f7799f13b95e4137c82e9db1b8247a68b56
+  commit: 7264bfa4a819cee3eb3dbd7d6a613f80bdc6490f
   dirty: false
 versions:
   python: 3.11.7
   locoplan: 0.1.0
   numpy: 2.4.6
   scipy: 1.17.1
-  mujoco: 4.1.0
+  mujoco: 4.2.0
   pin: 4.1.0
   cma: 4.6.0
   piqp: 0.7.0
+  numba: 0.68.1
+  llvmlite: 0.50.0
   opencv-python-headless: 5.1.0.95
   hydra-core: 1.3.8
   omegaconf: 2.3.1
@@ -199,6 +201,9 @@ base_config:
     - 0.65
     swing_clearance: 0.03
     swing_apex_extra: 0.15
+    swing_noise_sigmas: 3.0
+    stance_reach: 0.66
+    stance_rise_rate: 0.2
     reflex_lift: 0.05
   errors:
     map:
