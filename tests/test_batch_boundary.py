@@ -7,12 +7,10 @@ Pinocchio or matplotlib). locoplan's trial reaches it through a TrialRunner
 from __future__ import annotations
 
 import ast
-import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from import_probe import modules_loaded_by_importing
 
 PACKAGE = Path(__file__).resolve().parents[1] / "locoplan"
 ROBOT_SIDE = ("robot", "planning", "control", "sim", "terrain", "perturb", "scenario",
@@ -55,11 +53,7 @@ def test_the_boundary_check_sees_a_robot_import():
 def test_importing_the_whole_engine_loads_no_robot_code():
     mods = [f"locoplan.batch.{p.stem}" for p in sorted((PACKAGE / "batch").glob("*.py"))
             if p.stem != "__init__"]
-    code = (f"import importlib, json, sys\nfor m in {mods!r}: importlib.import_module(m)\n"
-            "print(json.dumps(sorted(sys.modules)))")
-    loaded = set(json.loads(subprocess.run([sys.executable, "-c", code], check=True,
-                                           capture_output=True, text=True,
-                                           cwd=PACKAGE.parent).stdout))
+    loaded = modules_loaded_by_importing(mods)
     assert set(mods) <= loaded
     assert not _robot_side(loaded)
     assert not {"mujoco", "pinocchio", "cma", "numba", "matplotlib", "locoplan.plots"} & loaded

@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import ast
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
+from import_probe import modules_loaded_by_importing
 from omegaconf import OmegaConf
 
 from locoplan import plots
@@ -93,11 +92,7 @@ def test_importing_the_modules_that_draw_loads_no_matplotlib():
     mods = ["locoplan.plots", "locoplan.planning.plan_io", "locoplan.planning.rollout",
             "locoplan.terrain", "locoplan.perturb.map", "locoplan.experiment.pictures",
             "locoplan.experiment.report", "locoplan.experiment.trial"]
-    code = (f"import importlib, json, sys\nfor m in {mods!r}: importlib.import_module(m)\n"
-            "print(json.dumps(sorted(sys.modules)))")
-    loaded = set(json.loads(subprocess.run([sys.executable, "-c", code], check=True,
-                                           capture_output=True, text=True,
-                                           cwd=PACKAGE.parent).stdout))
+    loaded = modules_loaded_by_importing(mods)
     assert set(mods) <= loaded
     assert not {m for m in loaded if m.split(".")[0] == "matplotlib"}
 
