@@ -123,3 +123,49 @@ def test_kernel_matches_numpy_on_a_noisy_map():
         total_k, _ = kernel.objective(u, excess, kp)
         total_n, _ = planner.evaluate(u, pb, excess)
         np.testing.assert_allclose(total_k, total_n, rtol=1e-9, atol=1e-9)
+
+
+def test_tile_max_bounds_every_bilinear_stencil_and_is_tight():
+    """kernel.tile_max: each tile is the highest node of its span (tight), and every stencil the
+    kernel's bilinear lookup reads (nodes ix, ix + 1 and iy, iy + 1) lies inside the tile the
+    skip test reads, on maps whose sides are and are not whole tiles."""
+    rng = np.random.default_rng(5)
+    n = kernel.TILE
+    for ny, nx in ((2, 2), (9, 9), (10, 13), (5, 17), (41, 23)):
+        z = rng.normal(size=(ny, nx))
+        tiles = kernel.tile_max(z)
+        assert tiles.shape == (-(-(ny - 1) // n), -(-(nx - 1) // n))
+        assert not tiles.flags.writeable
+        for iy in range(ny - 1):
+            for ix in range(nx - 1):
+                assert tiles[iy // n, ix // n] >= z[iy:iy + 2, ix:ix + 2].max()
+        for ty, tx in np.ndindex(tiles.shape):
+            assert tiles[ty, tx] == z[ty * n:ty * n + n + 1, tx * n:tx * n + n + 1].max()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("terrain", ["paper_stones", "stairs", "gap"])
+def test_skipping_leg_points_above_their_tile_changes_no_bit(terrain):
+    """The leg points that clear their tile's highest node skip their lookups: every term is
+    bitwise what it is with no point skipped (tiles at +inf bound nothing), on random
+    populations near and far from the guess, and some points are skipped (the skipped run is
+    not the same computation by accident: a tile map at -inf would skip every point, and
+    changes the clearance term)."""
+    from dataclasses import replace
+
+    planner, pbs = _problems([f"terrain={terrain}"])
+    rng = np.random.default_rng(11)
+    for pb in pbs:
+        z0 = pb.layout.scale(pb.u0)
+        Z = np.vstack([z0 + rng.normal(0, 0.3, (16, len(z0))),
+                       z0 + rng.normal(0, 3.0, (16, len(z0)))])
+        u, excess = pb.layout.unscale(Z, pb.u0)
+        kp = planner.kernel_problem(pb)
+        none_skipped = replace(kp, zleg_tiles=np.full_like(kp.zleg_tiles, np.inf))
+        all_skipped = replace(kp, zleg_tiles=np.full_like(kp.zleg_tiles, -np.inf))
+        _, terms = kernel.objective(u, excess, kp)
+        _, reference = kernel.objective(u, excess, none_skipped)
+        np.testing.assert_array_equal(terms, reference)
+        clearance = [kernel.TERMS.index("clearance"), kernel.TERMS.index("next_swing")]
+        _, skipped = kernel.objective(u, excess, all_skipped)
+        assert (skipped[:, clearance] < reference[:, clearance]).any()

@@ -12,7 +12,7 @@ from locoplan.scenario import Scenario
 
 
 def _check(pl, hm, cm):
-    z, zfoot, zleg, cost = pl.kernel_grids()
+    z, zfoot, zleg, cost, _ = pl.kernel_grids()
     for got, want in ((z, hm.z), (zfoot, pl.model.foot_ground.z), (zleg, pl.model.leg_ground.z),
                       (cost, cm.total)):
         assert got.dtype == np.float64 and got.flags.c_contiguous and not got.flags.writeable

@@ -154,7 +154,8 @@ class CoupledPlanner:
 
     def kernel_grids(self) -> tuple[NDArray, ...]:
         """The compiled objective's map grids (:func:`_readonly`): the height map, the swing
-        foot's and the leg points' grounds, the cost map. Converted once per map, not once per
+        foot's and the leg points' grounds, the cost map, and the leg points' ground's tiles
+        (kernel.tile_max). Converted once per map, not once per
         replan: a cost map is float32 and a flat map a broadcast view, both copied (on the
         bench's 1 km endless map, 80 MB a replan). Cached while the planner's maps are the same
         read-only arrays (a writeable one is converted every time)."""
@@ -162,7 +163,7 @@ class CoupledPlanner:
         cached = self._grid_cache
         if cached is not None and all(a is b for a, b in zip(cached[0], src, strict=True)):
             return cached[1]
-        grids = tuple(_readonly(a) for a in src)
+        grids = (*(_readonly(a) for a in src), kernel.tile_max(src[2]))
         if not any(a.flags.writeable for a in src):
             self._grid_cache = (src, grids)
         return grids
@@ -202,7 +203,7 @@ class CoupledPlanner:
         params[36] = sw.noise_sigmas * hm.noise_std
         hole = np.nan if hm.hole_below is None else float(hm.hole_below)
         i64 = np.int64
-        z, zfoot, zleg, cost = self.kernel_grids()
+        z, zfoot, zleg, cost, tiles = self.kernel_grids()
         return kernel.KernelProblem(
             t_idx=layout.t_idx.astype(i64), dp_idx=layout.dp_idx.astype(i64),
             df_idx=np.maximum(layout.df_idx, 0).astype(i64),
@@ -219,7 +220,8 @@ class CoupledPlanner:
             fixed=nan2 if pb.fixed_footholds is None else np.ascontiguousarray(
                 pb.fixed_footholds, float),
             anchors=nan2 if pb.anchors is None else np.ascontiguousarray(pb.anchors, float),
-            samples=model.s.astype(float), z=z, zfoot=zfoot, zleg=zleg, cost=cost,
+            samples=model.s.astype(float), z=z, zfoot=zfoot, zleg=zleg, zleg_tiles=tiles,
+            cost=cost,
             grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
                            hole, 0.0]),
             hips=np.ascontiguousarray(np.column_stack(

@@ -15,8 +15,8 @@ state's feet, their plane and legs), and a plane of the four feet is kept until 
 numbers, so the same bits as computing them per candidate (tests/test_kernel.py; the trials of
 issue 12's speed-up were compared bitwise).
 
-Only :func:`objective` is public; its arguments are plain arrays packed by
-:class:`KernelProblem` (planning/coupled.py builds one per replan).
+Only :func:`objective` (and :func:`tile_max`, one of its grids) is public; its arguments are
+plain arrays packed by :class:`KernelProblem` (planning/coupled.py builds one per replan).
 """
 
 from __future__ import annotations
@@ -60,6 +60,7 @@ class KernelProblem:
     z: NDArray           # (ny, nx) [m] height map
     zfoot: NDArray       # (ny, nx) [m] the height map dilated by the foot radius (swing paths)
     zleg: NDArray        # (ny, nx) [m] the height map the leg points meet (horizon.leg_ground)
+    zleg_tiles: NDArray  # tile_max(zleg): the highest zleg node of each tile (_dip's bound)
     cost: NDArray        # (ny, nx) cost map
     grid: NDArray        # (7,): x0, y0, res, x_max, y_max, hole_below (nan: none), unused
     hips: NDArray        # (4, 6) [m] hips relative to the CoM / the ground less the foot radius,
@@ -91,6 +92,37 @@ def _sample_blend(k: int) -> float:
 
 _SB = np.array([_sample_blend(k) for k in range(_NS)])
 """The swing's x/y quintic at each sample (a constant table; _blend's arithmetic)."""
+
+TILE = 4
+"""Cells per side of a tile of :func:`tile_max` (our choice: 8 cm on a 2 cm map; a bound that
+lets a leg point skip its lookup wherever it is this far from a higher node)."""
+
+_SKIP = 1e-9
+"""[m] how far a leg point must clear a tile's bound to skip its lookup: far beyond the rounding
+of the bilinear blend (~1e-16 m), so a skipped point is one whose dip is negative either way."""
+
+
+def tile_max(z: NDArray, n: int = TILE) -> NDArray:
+    """The highest node of z (ny, nx) [m] in each tile of n x n cells, as a C-contiguous
+    read-only grid (ceil((ny - 1) / n), ceil((nx - 1) / n)): tile (ty, tx) spans the nodes
+    ty n .. ty n + n and tx n .. tx n + n (one node more than a tile per axis), so that every
+    bilinear stencil of _bilinear (nodes ix, ix + 1 with ix = min(int(fx), nx - 2)) lies inside
+    tile (iy // n, ix // n). A bilinear blend is a convex combination of its four nodes: it
+    never exceeds the tile's value (to the blend's rounding). NaN nodes make their tiles NaN,
+    which bound nothing (every comparison with NaN is false)."""
+    z = np.asarray(z, dtype=np.float64)
+    ny, nx = z.shape
+    # per axis: the maximum over each tile's own n nodes (the last group runs to the map's end)
+    # and its next tile's first node
+    starts = np.arange(0, max(ny - 1, 1), n)
+    rows = np.maximum.reduceat(z, starts, axis=0)
+    rows[:-1] = np.maximum(rows[:-1], z[starts[1:]])
+    starts = np.arange(0, max(nx - 1, 1), n)
+    out = np.maximum.reduceat(rows, starts, axis=1)
+    out[:, :-1] = np.maximum(out[:, :-1], rows[:, starts[1:]])
+    out = np.ascontiguousarray(out)
+    out.setflags(write=False)
+    return out
 
 
 @njit(cache=True, inline="always")
@@ -165,12 +197,16 @@ def _trunk_rel(fx, fy, fz, cx, cy, ground, pitch, hu, hw, hz, h_com, R):
 
 
 @njit(cache=True, inline="always")
-def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, x0, y0, res, rs, rt, margin):
+def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, tiles, x0, y0, res, rs, rt,
+         margin):
     """How deep [m] the leg's sample points (horizon.LEG_SAMPLES) dip below their capsule's
     radius plus margin above the terrain z (horizon.leg_clearance), the foot centre at
     (fx, fy, fz), u along and r down the leg's plane from the HFE, rho from the HAA axis, dz
     above the hip in the trunk's frame (_trunk_rel), th the HFE angle (_theta), the trunk
-    heading (hdx, hdy) and pitched nose up by pitch."""
+    heading (hdx, hdy) and pitched nose up by pitch. A point that clears its tile's highest node
+    (tiles, tile_max of z) by _SKIP does not dip: its lookup is skipped (most of a leg is far
+    above the ground; the lookups were a quarter of an evaluation), the same sum."""
+    ny, nx = z.shape
     uk, rk = -l1 * math.sin(th), l1 * math.cos(th)
     cz = -dz / max(rho, 1e-9)
     cp, sp = math.cos(pitch), math.sin(pitch)
@@ -185,8 +221,15 @@ def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, x0, y0, res, rs,
             up, rp, rad = uk * 0.5, rk * 0.5, rt
         du, dv = up - u, (r - rp) * cz
         along = du * cp - dv * sp
-        g = _bilinear(z, x0, y0, res, fx + along * hdx, fy + along * hdy)
-        dip = g + rad + margin - (fz + du * sp + dv * cp)
+        qx, qy = fx + along * hdx, fy + along * hdy
+        zq = fz + du * sp + dv * cp
+        # the tile of _bilinear's stencil (its clamps)
+        ix = min(int(min(max((qx - x0) / res, 0.0), nx - 1.0)), nx - 2) // TILE
+        iy = min(int(min(max((qy - y0) / res, 0.0), ny - 1.0)), ny - 2) // TILE
+        if tiles[np.uint64(iy), np.uint64(ix)] + rad + margin - zq < -_SKIP:
+            continue
+        g = _bilinear(z, x0, y0, res, qx, qy)
+        dip = g + rad + margin - zq
         if dip > 0.0:
             e += dip
     return e
@@ -194,7 +237,7 @@ def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, x0, y0, res, rs,
 
 @njit(cache=True, inline="always")
 def _stance(feet, hips, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2, dip_on, z,
-            x0, y0, res, footr, rs, rt, margin):
+            tiles, x0, y0, res, footr, rs, rt, margin):
     """(reach, dip) [m] of the four legs on the ground, the trunk at (cx, cy), h_com over
     ground, pitched by pitch: the summed excess over reach_max of their stretch
     (horizon.leg_stretch) plus their HFE angles outside their ranges as the knee's arc
@@ -214,14 +257,14 @@ def _stance(feet, hips, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2,
         e += l1 * (max(hips[f, 3] - th, 0.0) + max(th - hips[f, 4], 0.0))
         if dip_on:
             e_dip += _dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, r, rho, dz, th,
-                          R[0, 0], R[1, 0], pitch, l1, z, x0, y0, res, rs, rt, margin)
+                          R[0, 0], R[1, 0], pitch, l1, z, tiles, x0, y0, res, rs, rt, margin)
     return e, e_dip
 
 
 @njit(cache=True)
 def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0, g1, p1,
-                  hips, i, R, h_com, hfe, l1, l2, dip_on, z, x0g, y0g, res, footr, rs, rt,
-                  legm, k_step):
+                  hips, i, R, h_com, hfe, l1, l2, dip_on, z, tiles, x0g, y0g, res, footr, rs,
+                  rt, legm, k_step):
     """HorizonModel._swing_checks for one swing of leg i from (lx, ly, lz) to (fx, fy, fz):
     the deepest HFE excess and the deepest leg dip [m] at horizon.SWING_CHECKS, the hip moving
     linearly from CoM (x0c, y0c) to (x1c, y1c), ground and pitch blending from (g0, p0) to
@@ -249,7 +292,7 @@ def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0,
         hmax = max(hmax, l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0)))
         if dip_on:
             dmax = max(dmax, _dip(qx, qy, pz + footr, uu, rr, rho, ddz, th, R[0, 0], R[1, 0],
-                                  pk, l1, z, x0g, y0g, res, rs, rt, legm))
+                                  pk, l1, z, tiles, x0g, y0g, res, rs, rt, legm))
     return hmax, dmax
 
 
@@ -340,7 +383,7 @@ def _edge_distance(feet, e, px, py):
 @njit(cache=True)
 def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support, t_nom, com,
                vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, zfoot, zleg,
-               cmap, grid, hips, params, weights, flags, out):
+               ztiles, cmap, grid, hips, params, weights, flags, out):
     P = U.shape[0]
     H = t_idx.shape[0]
     K = samples.shape[0]
@@ -373,7 +416,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
     if H > 0:
         _, _, _, sa0, sb0 = _plane(feet0, support[0])
         r_end0, d_end0 = _stance(feet0, hips, R, com[0], com[1], g_s0, p_s0, h_nom, reach_max,
-                                 hfe, l1, l2, dip_on, zleg, x0g, y0g, res, footr, rs, rt, legm)
+                                 hfe, l1, l2, dip_on, zleg, ztiles, x0g, y0g, res, footr, rs, rt,
+                                 legm)
     full = np.empty(H, np.bool_)  # four-leg support, in _ALL4's order: its plane is _frame's
     for j in range(H):
         full[j] = support[j, 0] == 0 and support[j, 1] == 1 and support[j, 2] == 2 and \
@@ -533,7 +577,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     la * hdx + lb * hdy)
                 hmax, dmax = _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x, y, xe, ye, g_s,
                                            p_s, g_e, p_e, hips, i, R, h_nom, hfe, l1, l2, dip_on,
-                                           zleg, x0g, y0g, res, footr, rs, rt, legm, 2)
+                                           zleg, ztiles, x0g, y0g, res, footr, rs, rt, legm,
+                                           2)
                 if next_on:
                     # the leg's next swing, one stride on at the commanded speed
                     # (horizon.HorizonModel._next_swing)
@@ -554,8 +599,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
                     h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx,
                                            cdy, g_l, p_l, g_d, p_d, hips, i, R, h_nom, hfe, l1,
-                                           l2, True, zleg, x0g, y0g, res, footr, rs, rt, legm,
-                                           4)
+                                           l2, True, zleg, ztiles, x0g, y0g, res, footr, rs,
+                                           rt, legm, 4)
                     e_next += h2 + d2
                     # the leg at that lift-off (horizon.HorizonModel._next_swing)
                     uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0],
@@ -565,7 +610,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     th = _theta(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 5])
                     e_next += l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0))
                     e_next += _dip(fx, fy, fz + footr, uu, rr, rho, ddz, th, hdx, hdy, p_l, l1,
-                                   zleg, x0g, y0g, res, rs, rt, legm)
+                                   zleg, ztiles, x0g, y0g, res, rs, rt, legm)
                 e_reach += hmax
                 e_clear += dmax
                 vpk /= Tj
@@ -574,7 +619,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
             else:  # the feet of the phase start: their plane and pitch (_frame's)
                 g_e, p_e = _ground(lmx, lmy, lmz, la, lb, xe, ye), p_s
             r_end, d_end = _stance(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
-                                   l2, dip_on, zleg, x0g, y0g, res, footr, rs, rt, legm)
+                                   l2, dip_on, zleg, ztiles, x0g, y0g, res, footr, rs, rt, legm)
             e_reach += r_end
             if dip_on:
                 e_clear += d_end
@@ -636,7 +681,7 @@ def warm_problem(horizon: int = 6) -> KernelProblem:
         com=np.zeros(2), vel=np.zeros(2), cop=np.zeros(2), feet=feet, R=np.eye(2),
         offsets=np.ascontiguousarray(feet[:, :2]), xi_ref=np.full((H, 2), np.nan),
         fixed=np.full((H, 2), np.nan), anchors=np.full((H, 2), np.nan),
-        samples=np.array([0.0, 0.5, 1.0]), z=z, zfoot=z, zleg=z, cost=z,
+        samples=np.array([0.0, 0.5, 1.0]), z=z, zfoot=z, zleg=z, zleg_tiles=tile_max(z), cost=z,
         grid=np.array([-1.0, -1.0, 0.3, 1.1, 1.1, np.nan, 0.0]),
         hips=np.zeros((4, 6)), params=params, weights=np.ones(len(TERMS)),
         flags=np.zeros(5, dtype=i64))
@@ -650,6 +695,6 @@ def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, 
     _objective(U, np.ascontiguousarray(excess, dtype=np.float64), kp.t_idx, kp.dp_idx,
                kp.df_idx, kp.cop0_idx, kp.swing, kp.edges, kp.support, kp.t_nom, kp.com,
                kp.vel, kp.cop, kp.feet, kp.R, kp.offsets, kp.xi_ref, kp.fixed, kp.anchors,
-               kp.samples, kp.z, kp.zfoot, kp.zleg, kp.cost, kp.grid, kp.hips, kp.params,
-               kp.weights, kp.flags, out)
+               kp.samples, kp.z, kp.zfoot, kp.zleg, kp.zleg_tiles, kp.cost, kp.grid, kp.hips,
+               kp.params, kp.weights, kp.flags, out)
     return out @ kp.weights, out
