@@ -65,3 +65,7 @@ stance_reach: 0.66       # [m] the trunk's height reference is lowered where it 
                          #   the front feet two treads up, straightened its knee into the stop
 stance_rise_rate: 0.2    # [m/s] ...and rises back at most this fast (our choice)
 reflex_lift: 0.05        # [m] step reflex: a foot hitting something mid-swing retries this much higher (our choice)
+torque_margin: 5.0       # [N m] a tick whose torque at a stance joint would pass robot.torque_limit solves
+                         #   the force QP again with every stance joint within the limit less this
+                         #   (the servo loop's PD moves the torque within a tick); null: off (our
+                         #   choice)

@@ -54,6 +54,7 @@ class ControllerParams:
     stance_reach: float | None  # [m] > 0; None: the stance reach guard is off
     stance_rise_rate: float  # [m/s] > 0 (absent without a stance_reach: inf, unused)
     reflex_lift: float  # [m] >= 0
+    torque_margin: float | None = None  # [N m] >= 0; None: no torque-bounded re-solve
 
     def cone_friction(self, terrain_mu: float) -> float:
         """The friction cones' mu: ``friction``, or the terrain's ``terrain_mu``
@@ -65,7 +66,8 @@ class ControllerParams:
         """From the run's config (its ``controller`` block) and the physics step ``dt`` [s]
         (sim.dt, checked: SimParams); a one-line ConfigError naming the key for a value no
         trial can run with or a key the block does not have. A key that may be null
-        (friction, swing_hfe_margin, apex_window, stance_reach) is null when absent;
+        (friction, swing_hfe_margin, apex_window, stance_reach, torque_margin) is null when
+        absent;
         swing_noise_sigmas absent is 0 and stance_rise_rate absent, with no stance_reach, inf
         (unused): configs written before these keys existed ran so; every other key must be
         given."""
@@ -106,6 +108,7 @@ class ControllerParams:
             raise ConfigError(f"controller.servo_loop {servo!r}", "expected true or false")
         margin = block.get("swing_hfe_margin")
         reach = block.get("stance_reach")
+        torque_margin = block.get("torque_margin")
         # keys newer than the configs kept with older trials (locoplan show, the video rebuild
         # those): absent, what those trials ran with (no noise tolerance, no stance guard)
         sigmas = 0.0 if "swing_noise_sigmas" not in block else c.non_negative(
@@ -133,6 +136,8 @@ class ControllerParams:
             stance_reach=None if reach is None else c.positive("stance_reach", " [m] or null"),
             stance_rise_rate=rise,
             reflex_lift=c.non_negative("reflex_lift", " [m]"),
+            torque_margin=None if torque_margin is None else c.non_negative(
+                "torque_margin", " [N m] or null"),
         )
 
 

@@ -8,6 +8,12 @@ differential-IK step of every foot's desired position in the desired trunk frame
 is low-gain and absorbs the unexpected. Torques are clipped to the robot's limit and every
 clipped joint-tick is counted; the torques before clipping are kept (``demanded``) for the
 trial's torque-limit check.
+
+A tick whose torque at a stance joint would exceed the limit solves the force QP again with every
+stance joint's torque bounded to the limit less ``controller.torque_margin`` (the QP's forces
+moved to the legs that can carry them, as HyQ's whole-body controllers bound joint torques);
+where no such forces exist the first solution stands, clipped. A tick within the limits never
+solves the second QP: its torques are the same bits as without it.
 """
 
 from __future__ import annotations
@@ -18,7 +24,13 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from locoplan.control.force_qp import ForceQP, ForceQPBuilder, QPSolveError, cone_rows
+from locoplan.control.force_qp import (
+    ForceQP,
+    ForceQPBuilder,
+    ForceQPProblem,
+    QPSolveError,
+    cone_rows,
+)
 from locoplan.control.params import ControllerParams
 from locoplan.planning.cart_table import GRAVITY
 
@@ -50,6 +62,8 @@ class ControlStats:
     ticks: int = 0
     torque_clipped: int = 0  # joint-ticks whose torque hit the limit
     qp_failures: int = 0
+    torque_resolves: int = 0  # ticks the torque-bounded force QP was solved
+    torque_infeasible: int = 0  # ...of which it had no solution (the first one stood)
 
 
 def _as_slice(idx: NDArray) -> NDArray | slice:
@@ -95,6 +109,9 @@ class WholeBodyController:
         self.wrench_weight = np.array([1.0, 1.0, 1.0, 10.0, 10.0, 10.0])
         self.tau_max = robot.torque_limit
         self.qp = ForceQP()
+        # the torque-bounded re-solve: its own solvers (another constraint count per size)
+        self.qp_torque = ForceQP()
+        self.torque_margin = params.torque_margin
         self.qp_builder = ForceQPBuilder(self.mu, self.wrench_weight, self.reg)
         self.stats = ControlStats()
         self.demanded = np.zeros(m.nu)  # [N m] the last tick's torques before clipping
@@ -171,6 +188,7 @@ class WholeBodyController:
         # Cartesian PD force on the foot (the negative of a "ground force"), for the stance legs
         # (the rows overwritten below) the force QP's. All legs' PD at once: the same numbers.
         F = -(self.kp_swing * (pos_d - feet_now) + self.kd_swing * (vel_d - vfoot))
+        solved = False  # the force QP solved this tick's stance forces
         if stance:
             names = [legs[i] for i in stance]
             fz_max = np.array([ref.stance[leg] for leg in names])
@@ -185,6 +203,7 @@ class WholeBodyController:
             prob = self.qp_builder.build(feet_now[stance], com, b, self._cone_G, fz_min, fz_max)
             try:
                 f = self.qp.solve(prob).reshape(-1, 3)
+                solved = True
             except QPSolveError:
                 self.stats.qp_failures += 1
                 f = np.tile([0.0, 0.0, self.mass * GRAVITY / len(stance)], (len(stance), 1))
@@ -200,6 +219,13 @@ class WholeBodyController:
         sol = np.linalg.solve(Jb, np.stack([err, vrel], axis=2))  # (4, 3, 2)
         dq = np.minimum(np.maximum(sol[:, :, 0], -0.3), 0.3)
         t_pd = self.kp_joint * dq + self.kd_joint * (sol[:, :, 1] - d.qvel[self._qvel])
+        if (stance and solved and self.torque_margin is not None
+                and (np.abs(t_ff[stance] + t_pd[stance]) > self.tau_max).any()):
+            f2 = self._torque_bounded(prob, J[stance], d.qfrc_bias[self._qvel][stance],
+                                      t_pd[stance])
+            if f2 is not None:
+                F[stance] = f2
+                t_ff = d.qfrc_bias[self._qvel] - np.einsum("lij,li->lj", J, F)
         tau = np.zeros(self.m.nu)
         tau[self._ctrl] = t_ff + t_pd
         self.stats.ticks += 1
@@ -212,6 +238,28 @@ class WholeBodyController:
         self.demanded = tau
         self.stats.torque_clipped += int((np.abs(tau) > self.tau_max).sum())
         return np.minimum(np.maximum(tau, -self.tau_max), self.tau_max)
+
+    def _torque_bounded(self, prob, J: NDArray, bias: NDArray, t_pd: NDArray) -> NDArray | None:
+        """The force QP ``prob`` with each stance joint's torque h - J^T f + t_pd within the
+        limit less the margin: forces (n, 3) [N], or None if piqp finds none. J (n, 3, 3): the
+        stance feet's Jacobians in their legs' joints; bias (n, 3) [N m] the joints' bias
+        forces h; t_pd (n, 3) [N m] the tick's joint PD (it does not depend on the forces)."""
+        assert self.torque_margin is not None  # only called with a margin
+        n = len(J)
+        lim = self.tau_max - self.torque_margin
+        rows = np.zeros((n, 3, n, 3))
+        rows[np.arange(n), :, np.arange(n), :] = J.transpose(0, 2, 1)  # J_k^T per foot
+        base = (bias + t_pd).ravel()
+        self.stats.torque_resolves += 1
+        try:
+            G = np.asfortranarray(np.vstack([prob.G, rows.reshape(3 * n, 3 * n)]))
+            f = self.qp_torque.solve(ForceQPProblem(
+                P=prob.P, c=prob.c, G=G, h_l=np.concatenate([prob.h_l, base - lim]),
+                h_u=np.concatenate([prob.h_u, base + lim])))
+        except QPSolveError:
+            self.stats.torque_infeasible += 1
+            return None
+        return f.reshape(-1, 3)
 
     def servo_torque(self, d: mujoco.MjData, command: NDArray) -> NDArray:
         """The servo loop's torque (nu,) [N m] at this physics step, unclipped: the command's

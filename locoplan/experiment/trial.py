@@ -240,6 +240,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "control_ms_p50": _percentile(ctrl_ms, 50),
         "torque_limit_hits": ctrl.stats.torque_clipped,
         "qp_failures": ctrl.stats.qp_failures,
+        # ticks that solved the torque-bounded force QP, and of them those it had no solution
+        "torque_resolves": ctrl.stats.torque_resolves,
+        "torque_infeasible": ctrl.stats.torque_infeasible,
         "replans": len(planning_ms),
         "foothold_error_mean_m": float(np.mean(foothold_err)) if foothold_err else float("nan"),
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
