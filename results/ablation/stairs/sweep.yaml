@@ -1,5 +1,5 @@
 name: ablation_stairs
-started: '2026-12-21T12:22:47+00:00'
+started: '2026-12-21T17:36:48+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=stairs
@@ -24,7 +24,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: befeb73fe92a88a38097216cf5b457365967017c
+  commit: a52f87b6681b8c3755d6ea012c514b2f90f181e7
   dirty: false
 versions:
   python: 3.11.7
@@ -35,6 +35,8 @@ versions:
   pin: 4.1.0
   cma: 4.6.0
   piqp: 0.7.0
+  numba: 0.68.1
+  llvmlite: 0.50.0
   opencv-python-headless: 5.1.0.95
   hydra-core: 1.3.8
   omegaconf: 2.3.1
@@ -209,6 +211,7 @@ base_config:
     stance_reach: 0.66
     stance_rise_rate: 0.2
     reflex_lift: 0.05
+    torque_margin: 5.0
   errors:
     map:
       noise_std: 0.0
