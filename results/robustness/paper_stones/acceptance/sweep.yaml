@@ -1,5 +1,5 @@
 name: acceptance
-started: '2026-12-21T16:45:29+00:00'
+started: '2026-12-21T18:40:13+00:00'
 overrides:
 - planner=coupled
 - terrain=paper_stones
@@ -20,7 +20,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 7264bfa4a819cee3eb3dbd7d6a613f80bdc6490f
+  commit: a52f87b6681b8c3755d6ea012c514b2f90f181e7
   dirty: false
 versions:
   python: 3.11.7
@@ -205,6 +205,7 @@ base_config:
     stance_reach: 0.66
     stance_rise_rate: 0.2
     reflex_lift: 0.05
+    torque_margin: 5.0
   errors:
     map:
       noise_std: 0.01
