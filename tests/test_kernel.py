@@ -35,18 +35,23 @@ def _problems(overrides):
     return planner, pbs
 
 
+def _populations(pbs, seed):
+    """(problem, u, box excess) of 32 random candidates per problem: 16 near the guess and 16
+    far from it (outside the boxes too: the box term)."""
+    rng = np.random.default_rng(seed)
+    for pb in pbs:
+        z0 = pb.layout.scale(pb.u0)
+        Z = np.vstack([z0 + rng.normal(0, 0.3, (16, len(z0))),
+                       z0 + rng.normal(0, 3.0, (16, len(z0)))])
+        yield (pb, *pb.layout.unscale(Z, pb.u0))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("terrain", TERRAINS)
 @pytest.mark.parametrize("variant", VARIANTS, ids=lambda v: "-".join(v))
 def test_kernel_matches_numpy_reference(variant, terrain):
     planner, pbs = _problems([f"terrain={terrain}", *variant])
-    rng = np.random.default_rng(7)
-    for pb in pbs:
-        z0 = pb.layout.scale(pb.u0)
-        # near the guess and far from it (outside the boxes too: the box term)
-        Z = np.vstack([z0 + rng.normal(0, 0.3, (16, len(z0))),
-                       z0 + rng.normal(0, 3.0, (16, len(z0)))])
-        u, excess = pb.layout.unscale(Z, pb.u0)
+    for pb, u, excess in _populations(pbs, 7):
         total_k, terms_k = kernel.objective(u, excess, planner.kernel_problem(pb))
         total_n, terms_n = planner.evaluate(u, pb, excess)
         for i, name in enumerate(kernel.TERMS):
@@ -154,12 +159,7 @@ def test_skipping_leg_points_above_their_tile_changes_no_bit(terrain):
     from dataclasses import replace
 
     planner, pbs = _problems([f"terrain={terrain}"])
-    rng = np.random.default_rng(11)
-    for pb in pbs:
-        z0 = pb.layout.scale(pb.u0)
-        Z = np.vstack([z0 + rng.normal(0, 0.3, (16, len(z0))),
-                       z0 + rng.normal(0, 3.0, (16, len(z0)))])
-        u, excess = pb.layout.unscale(Z, pb.u0)
+    for pb, u, excess in _populations(pbs, 11):
         kp = planner.kernel_problem(pb)
         none_skipped = replace(kp, zleg_tiles=np.full_like(kp.zleg_tiles, np.inf))
         all_skipped = replace(kp, zleg_tiles=np.full_like(kp.zleg_tiles, -np.inf))
