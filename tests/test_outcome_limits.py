@@ -194,14 +194,23 @@ def test_a_knee_on_a_block_counts_as_a_knee_contact_and_ends_as_fell(flat):
 
 
 @pytest.mark.slow
-def test_a_tiny_torque_limit_ends_a_real_trial_as_torque_limit():
+@pytest.mark.parametrize("margin", ["null", "5.0"])
+def test_a_tiny_torque_limit_ends_a_real_trial_as_torque_limit(margin):
     # standing needs about 40 N m at the knees: 20 N m is exceeded from the first tick on
-    cfg = compose_config(["terrain=flat", "planner=nominal", "robot.torque_limit=20"])
+    cfg = compose_config(["terrain=flat", "planner=nominal", "robot.torque_limit=20",
+                          f"controller.torque_margin={margin}"])
     res = run_trial(cfg)
     assert res["reason"] == "torque_limit" and not res["success"], res["detail"]
     assert res["max_demanded_torque_nm"] > 20
-    # it ended on the first tick past the 20 ms tolerance: 6 ticks of 4 ms
-    assert res["sim_time_s"] == pytest.approx(6 * DT)
+    if margin == "null":  # the torque-bounded re-solve off: the clipped demand from the start
+        assert res["torque_resolves"] == 0
+        # it ended on the first tick past the 20 ms tolerance: 6 ticks of 4 ms
+        assert res["sim_time_s"] == pytest.approx(6 * DT)
+    else:
+        # the re-solve bounds the stance joints to 15 N m, and no such forces hold HyQ up: the
+        # trunk sinks and the demand passes the limit all the same, a little later
+        assert res["torque_resolves"] > 0
+        assert 6 * DT < res["sim_time_s"] < 1.0
 
 
 def test_a_foot_sliding_down_a_gap_wall_is_stepped_in_gap_whatever_hole_below(flat):
