@@ -1,5 +1,5 @@
 name: robustness_push
-started: '2026-12-21T15:28:56+00:00'
+started: '2026-12-21T19:21:18+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 7264bfa4a819cee3eb3dbd7d6a613f80bdc6490f
+  commit: a52f87b6681b8c3755d6ea012c514b2f90f181e7
   dirty: false
 versions:
   python: 3.11.7
@@ -211,6 +211,7 @@ base_config:
     stance_reach: 0.66
     stance_rise_rate: 0.2
     reflex_lift: 0.05
+    torque_margin: 5.0
   errors:
     map:
       noise_std: 0.0
@@ -290,13 +291,4 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs:
-- started: '2026-12-21T15:25:51+00:00'
-  overrides:
-  - planner=coupled,decoupled
-  - terrain=paper_stones
-  - errors.world.push_impulse=0,10,20,40
-  seeds: 20
-  git:
-    commit: 7264bfa4a819cee3eb3dbd7d6a613f80bdc6490f
-    dirty: false
+previous_runs: []
