@@ -1,5 +1,5 @@
 name: robustness_map_noise
-started: '2026-12-21T12:34:51+00:00'
+started: '2026-12-21T19:28:06+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: befeb73fe92a88a38097216cf5b457365967017c
+  commit: a52f87b6681b8c3755d6ea012c514b2f90f181e7
   dirty: false
 versions:
   python: 3.11.7
@@ -37,6 +37,8 @@ versions:
   pin: 4.1.0
   cma: 4.6.0
   piqp: 0.7.0
+  numba: 0.68.1
+  llvmlite: 0.50.0
   opencv-python-headless: 5.1.0.95
   hydra-core: 1.3.8
   omegaconf: 2.3.1
@@ -209,6 +211,7 @@ base_config:
     stance_reach: 0.66
     stance_rise_rate: 0.2
     reflex_lift: 0.05
+    torque_margin: 5.0
   errors:
     map:
       noise_std: 0.0
