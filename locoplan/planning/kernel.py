@@ -223,13 +223,10 @@ def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, tiles, x0, y0, r
         along = du * cp - dv * sp
         qx, qy = fx + along * hdx, fy + along * hdy
         zq = fz + du * sp + dv * cp
-        # the tile of _bilinear's stencil (its clamps)
-        ix = min(int(min(max((qx - x0) / res, 0.0), nx - 1.0)), nx - 2) // TILE
-        iy = min(int(min(max((qy - y0) / res, 0.0), ny - 1.0)), ny - 2) // TILE
-        if tiles[np.uint64(iy), np.uint64(ix)] + rad + margin - zq < -_SKIP:
-            continue
-        g = _bilinear(z, x0, y0, res, qx, qy)
-        dip = g + rad + margin - zq
+        ix, iy, tx, ty = _stencil(ny, nx, x0, y0, res, qx, qy)
+        if tiles[np.uint64(iy // TILE), np.uint64(ix // TILE)] + rad + margin - zq < -_SKIP:
+            continue  # the stencil's tile lies below the point: no dip
+        dip = _blend_at(z, ix, iy, tx, ty) + rad + margin - zq
         if dip > 0.0:
             e += dip
     return e
@@ -352,17 +349,30 @@ def _swing_shape(lx, ly, z0, fx, fy, z1, zf, x0, y0, res, step_h, s_def, params,
 
 
 @njit(cache=True, inline="always")
-def _bilinear(g, x0, y0, res, x, y):
-    ny, nx = g.shape
+def _stencil(ny, nx, x0, y0, res, x, y):
+    """The bilinear stencil of (x, y) [m] on an (ny, nx) grid with origin (x0, y0) and
+    spacing res, clamped to the grid: its lower nodes (ix, iy) and the weights (tx, ty)."""
     fx = min(max((x - x0) / res, 0.0), nx - 1.0)
     fy = min(max((y - y0) / res, 0.0), ny - 1.0)
     ix = min(int(fx), nx - 2)
     iy = min(int(fy), ny - 2)
-    tx, ty = fx - ix, fy - iy
-    # unsigned indices (>= 0 by the clamps above): no negative-index wraparound per access
+    return ix, iy, fx - ix, fy - iy
+
+
+@njit(cache=True, inline="always")
+def _blend_at(g, ix, iy, tx, ty):
+    """g bilinearly blended on the stencil of :func:`_stencil`."""
+    # unsigned indices (>= 0 by the clamps): no negative-index wraparound per access
     jx, jy, one = np.uint64(ix), np.uint64(iy), np.uint64(1)
     return ((g[jy, jx] * (1 - tx) + g[jy, jx + one] * tx) * (1 - ty)
             + (g[jy + one, jx] * (1 - tx) + g[jy + one, jx + one] * tx) * ty)
+
+
+@njit(cache=True, inline="always")
+def _bilinear(g, x0, y0, res, x, y):
+    ny, nx = g.shape
+    ix, iy, tx, ty = _stencil(ny, nx, x0, y0, res, x, y)
+    return _blend_at(g, ix, iy, tx, ty)
 
 
 @njit(cache=True, inline="always")
