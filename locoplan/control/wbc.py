@@ -209,7 +209,8 @@ class WholeBodyController:
                 f = np.tile([0.0, 0.0, self.mass * GRAVITY / len(stance)], (len(stance), 1))
             F[stance] = f
         # tau_ff = h - J^T f (seed eq. 7), per leg
-        t_ff = d.qfrc_bias[self._qvel] - np.einsum("lij,li->lj", J, F)
+        bias = d.qfrc_bias[self._qvel]  # (legs, 3) [N m] h of each leg's joints
+        t_ff = bias - np.einsum("lij,li->lj", J, F)
         # Differential IK for all legs at once: desired foot in the desired trunk frame vs now.
         base_d = ref.com_pos - ref.rot @ self.robot.com_offset
         base = d.xpos[self.robot.trunk_body]
@@ -219,15 +220,16 @@ class WholeBodyController:
         sol = np.linalg.solve(Jb, np.stack([err, vrel], axis=2))  # (4, 3, 2)
         dq = np.minimum(np.maximum(sol[:, :, 0], -0.3), 0.3)
         t_pd = self.kp_joint * dq + self.kd_joint * (sol[:, :, 1] - d.qvel[self._qvel])
+        t_legs = t_ff + t_pd
         if (stance and solved and self.torque_margin is not None
-                and (np.abs(t_ff[stance] + t_pd[stance]) > self.tau_max).any()):
-            f2 = self._torque_bounded(prob, J[stance], d.qfrc_bias[self._qvel][stance],
-                                      t_pd[stance])
+                and (np.abs(t_legs[stance]) > self.tau_max).any()):
+            f2 = self._torque_bounded(prob, J[stance], bias[stance], t_pd[stance])
             if f2 is not None:
                 F[stance] = f2
-                t_ff = d.qfrc_bias[self._qvel] - np.einsum("lij,li->lj", J, F)
+                t_ff = bias - np.einsum("lij,li->lj", J, F)
+                t_legs = t_ff + t_pd
         tau = np.zeros(self.m.nu)
-        tau[self._ctrl] = t_ff + t_pd
+        tau[self._ctrl] = t_legs
         self.stats.ticks += 1
         if self.servo:  # a new array each tick: an actuation delay line keeps the old ones
             self.command = np.zeros((3, self.m.nu))
