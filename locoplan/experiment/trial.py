@@ -212,8 +212,9 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
             log["feet"].append(d.site_xpos[sites])
             fc = monitor.foot_contacts(d)
             sw = ex.active.swing_leg
-            if sw is not None and ex.observe_swing(sim.time, fc[sw],
-                                                   obs.site_xpos[robot.leg_index[sw].site]):
+            # (a landed swing foot is not read again: observe_swing would ignore it)
+            if sw is not None and ex.touched_at is None and ex.observe_swing(
+                    sim.time, fc[sw], obs.site_xpos[robot.leg_index[sw].site]):
                 true_feet[sw] = d.site_xpos[robot.leg_index[sw].site].copy()  # it landed
                 if ex.reaching:
                     phase_end = sim.time  # landed while reaching down: next phase now
