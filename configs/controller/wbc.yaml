@@ -69,3 +69,21 @@ torque_margin: 5.0       # [N m] a tick whose torque at a stance joint would pas
                          #   the force QP again with every stance joint within the limit less this
                          #   (the servo loop's PD moves the torque within a tick); null: off (our
                          #   choice)
+joint_margin: 0.05       # [rad] joint limiter: at every physics step the servo loop adds a spring-damper
+                         #   torque that pushes back a joint nearer than this to its stop (the MJCF's
+                         #   range), as HyQ's controllers keep their joints off the hard stops; its
+                         #   torque never takes a joint's total past robot.torque_limit; null: off
+                         #   (our choice: scoring ends a trial 0.01 rad past a stop; without it, a
+                         #   hind swing at 0.25 m/s folded its HFE onto the stop in 3 of 20
+                         #   paper_stones seeds, a front stance HFE under a trunk pitched up the
+                         #   stairs in 5 of 20)
+joint_stiffness: 3000.0  # [N m/rad] ...per radian inside the margin (our choice: the margin's 0.05 rad
+                         #   is then 150 N m, robot.torque_limit, before the stop)
+joint_damping: 20.0      # [N m s/rad] ...on the joint's speed towards its stop, inside the margin (our
+                         #   choice: about critical for the knee, 0.026 kg m^2, and half the 52 at which
+                         #   an explicit damping torque on it is unstable at sim.dt 1 ms)
+speed_limit: 10.0        # [rad/s] ...and damps a joint faster than this (null: off; our choice: 2 rad/s
+                         #   under the 12 rad/s scoring allows; a front knee folding at lift-off at
+                         #   0.30 m/s reached 13-15 rad/s)
+speed_damping: 25.0      # [N m s/rad] ...per rad/s beyond it (our choice: half the knee's explicit
+                         #   stability bound, as joint_damping)

@@ -55,6 +55,11 @@ class ControllerParams:
     stance_rise_rate: float  # [m/s] > 0 (absent without a stance_reach: inf, unused)
     reflex_lift: float  # [m] >= 0
     torque_margin: float | None = None  # [N m] >= 0; None: no torque-bounded re-solve
+    joint_margin: float | None = None  # [rad] >= 0; None: the servo loop's joint limiter is off
+    joint_stiffness: float = 0.0  # [N m/rad] >= 0
+    joint_damping: float = 0.0  # [N m s/rad] >= 0
+    speed_limit: float | None = None  # [rad/s] > 0; None: no speed damping
+    speed_damping: float = 0.0  # [N m s/rad] >= 0
 
     def cone_friction(self, terrain_mu: float) -> float:
         """The friction cones' mu: ``friction``, or the terrain's ``terrain_mu``
@@ -66,8 +71,8 @@ class ControllerParams:
         """From the run's config (its ``controller`` block) and the physics step ``dt`` [s]
         (sim.dt, checked: SimParams); a one-line ConfigError naming the key for a value no
         trial can run with or a key the block does not have. A key that may be null
-        (friction, swing_hfe_margin, apex_window, stance_reach, torque_margin) is null when
-        absent;
+        (friction, swing_hfe_margin, apex_window, stance_reach, torque_margin, joint_margin,
+        speed_limit) is null when absent, and the limiter's gains then 0;
         swing_noise_sigmas absent is 0 and stance_rise_rate absent, with no stance_reach, inf
         (unused): configs written before these keys existed ran so; every other key must be
         given."""
@@ -109,6 +114,8 @@ class ControllerParams:
         margin = block.get("swing_hfe_margin")
         reach = block.get("stance_reach")
         torque_margin = block.get("torque_margin")
+        joint_margin = block.get("joint_margin")
+        speed_limit = block.get("speed_limit")
         # keys newer than the configs kept with older trials (locoplan show, the video rebuild
         # those): absent, what those trials ran with (no noise tolerance, no stance guard)
         sigmas = 0.0 if "swing_noise_sigmas" not in block else c.non_negative(
@@ -138,6 +145,16 @@ class ControllerParams:
             reflex_lift=c.non_negative("reflex_lift", " [m]"),
             torque_margin=None if torque_margin is None else c.non_negative(
                 "torque_margin", " [N m] or null"),
+            joint_margin=None if joint_margin is None else c.non_negative(
+                "joint_margin", " [rad] or null"),
+            joint_stiffness=0.0 if joint_margin is None else c.non_negative(
+                "joint_stiffness", " [N m/rad]"),
+            joint_damping=0.0 if joint_margin is None else c.non_negative(
+                "joint_damping", " [N m s/rad]"),
+            speed_limit=None if speed_limit is None else c.positive(
+                "speed_limit", " [rad/s] or null"),
+            speed_damping=0.0 if speed_limit is None else c.non_negative(
+                "speed_damping", " [N m s/rad]"),
         )
 
 

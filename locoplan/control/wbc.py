@@ -14,6 +14,12 @@ stance joint's torque bounded to the limit less ``controller.torque_margin`` (th
 moved to the legs that can carry them, as HyQ's whole-body controllers bound joint torques);
 where no such forces exist the first solution stands, clipped. A tick within the limits never
 solves the second QP: its torques are the same bits as without it.
+
+The joint limiter (``controller.joint_margin``, ``speed_limit``) adds, at every physics step of
+the servo loop, a spring-damper torque on a joint nearer than the margin to its stop and a
+damping torque on a joint faster than the speed limit, never taking a joint's torque past the
+robot's limit: the joints are kept off their hard stops and under their speed limit, as the
+scoring requires. A step with every joint inside both is the same bits as without it.
 """
 
 from __future__ import annotations
@@ -64,6 +70,7 @@ class ControlStats:
     qp_failures: int = 0
     torque_resolves: int = 0  # ticks the torque-bounded force QP was solved
     torque_infeasible: int = 0  # ...of which it had no solution (the first one stood)
+    limiter_steps: int = 0  # servo steps (ticks without the servo loop) the joint limiter acted
 
 
 def _as_slice(idx: NDArray) -> NDArray | slice:
@@ -131,6 +138,18 @@ class WholeBodyController:
         self._act_qpos: NDArray | slice = _as_slice(act_qpos)
         self._act_qvel: NDArray | slice = _as_slice(act_qvel)
         self.command = np.zeros((3, m.nu))  # servo loop: [tau_ff, q_ref, qd_ref] per actuator
+        # The joint limiter: per actuator its joint's range less the margin as a midpoint and a
+        # half-width (inf: no range, or no margin), so one comparison a step finds it idle
+        jnt = m.actuator_trnid[:, 0]
+        lo, hi = m.jnt_range[jnt, 0], m.jnt_range[jnt, 1]
+        margin = params.joint_margin
+        self.limiter = margin is not None or params.speed_limit is not None
+        self._q_mid = 0.5 * (lo + hi)
+        self._q_half = (np.where(m.jnt_limited[jnt] > 0, 0.5 * (hi - lo) - margin, np.inf)
+                        if margin is not None else np.full(m.nu, np.inf))
+        self._v_lim = np.inf if params.speed_limit is None else params.speed_limit
+        self._k_lim, self._d_lim = params.joint_stiffness, params.joint_damping
+        self._d_speed = params.speed_damping
         self._cone_G: NDArray | None = None
         self._gravity = np.array([0.0, 0.0, GRAVITY])  # [m/s^2] the support against it
         # every foot site's translational Jacobian (legs, 3, nv), and where in it the leg's
@@ -231,6 +250,8 @@ class WholeBodyController:
         tau = np.zeros(self.m.nu)
         tau[self._ctrl] = t_legs
         self.stats.ticks += 1
+        if self.limiter and not self.servo:  # the servo loop limits each step's torque
+            tau = self.limit(d.qpos[self._act_qpos], d.qvel[self._act_qvel], tau)
         if self.servo:  # a new array each tick: an actuation delay line keeps the old ones
             self.command = np.zeros((3, self.m.nu))
             self.command[0, self._ctrl] = t_ff
@@ -266,9 +287,32 @@ class WholeBodyController:
     def servo_torque(self, d: mujoco.MjData, command: NDArray) -> NDArray:
         """The servo loop's torque (nu,) [N m] at this physics step, unclipped: the command's
         feed-forward plus the joint PD from the joints' own encoders (d's qpos, qvel) to its
-        references (controller.servo_loop; HyQ's joint boards run this loop at 1 kHz)."""
-        return (command[0] + self.kp_joint * (command[1] - d.qpos[self._act_qpos])
-                + self.kd_joint * (command[2] - d.qvel[self._act_qvel]))
+        references (controller.servo_loop; HyQ's joint boards run this loop at 1 kHz), and
+        the joint limiter's torque (:meth:`limit`)."""
+        q, qd = d.qpos[self._act_qpos], d.qvel[self._act_qvel]
+        u = command[0] + self.kp_joint * (command[1] - q) + self.kd_joint * (command[2] - qd)
+        return self.limit(q, qd, u) if self.limiter else u
+
+    def limit(self, q: NDArray, qd: NDArray, u: NDArray) -> NDArray:
+        """The torques u (nu,) [N m] with the joint limiter's added at joint positions q and
+        speeds qd (nu,), per actuator's joint: a joint nearer than controller.joint_margin to a
+        stop gets joint_stiffness per radian inside the margin plus joint_damping on its speed
+        towards that stop; a joint faster than speed_limit gets speed_damping per rad/s beyond
+        it. The added torque is bounded so that it takes no joint past the torque limit (a
+        joint already past it can only be brought back). u itself where no joint is in either
+        zone."""
+        side = q - self._q_mid
+        inside = np.abs(side) - self._q_half  # > 0: within the margin of a stop (or past it)
+        fast = np.abs(qd) - self._v_lim  # > 0: faster than the speed limit
+        if inside.max() <= 0.0 and fast.max() <= 0.0:
+            return u
+        self.stats.limiter_steps += 1
+        out = np.sign(side)  # towards the nearer stop
+        depth = np.maximum(inside, 0.0)
+        b = -out * (self._k_lim * depth + self._d_lim * np.maximum(out * qd, 0.0) * (depth > 0))
+        b = b - self._d_speed * np.sign(qd) * np.maximum(fast, 0.0)
+        tm = self.tau_max
+        return u + np.minimum(np.maximum(b, np.minimum(0.0, -tm - u)), np.maximum(0.0, tm - u))
 
     def record_demand(self, demanded: NDArray) -> None:
         """The servo loop's tick: ``demanded`` (nu,) [N m], per joint the step's torque of the

@@ -244,6 +244,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         # ticks that solved the torque-bounded force QP, and of them those it had no solution
         "torque_resolves": ctrl.stats.torque_resolves,
         "torque_infeasible": ctrl.stats.torque_infeasible,
+        # physics steps the joint limiter pushed a joint back from its stop or slowed it
+        "limiter_steps": ctrl.stats.limiter_steps,
         "replans": len(planning_ms),
         "foothold_error_mean_m": float(np.mean(foothold_err)) if foothold_err else float("nan"),
         "foothold_error_max_m": float(np.max(foothold_err)) if foothold_err else float("nan"),
