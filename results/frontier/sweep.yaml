@@ -1,9 +1,9 @@
 name: frontier
-started: '2026-12-21T18:27:11+00:00'
+started: '2026-12-21T20:42:51+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
-- gait.velocity=0.2,0.25,0.3
+- gait.velocity=0.10,0.15,0.20,0.25,0.30,0.35,0.40,0.45,0.50
 seeds: 20
 grid:
   base_overrides:
@@ -13,11 +13,17 @@ grid:
     - coupled
     - decoupled
     gait.velocity:
+    - 0.1
+    - 0.15
     - 0.2
     - 0.25
     - 0.3
-  points: 6
-  trials: 120
+    - 0.35
+    - 0.4
+    - 0.45
+    - 0.5
+  points: 18
+  trials: 360
 trial_fn: locoplan.experiment.trial:run_trial
 backend: local
 jobs: 2
@@ -25,7 +31,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: a52f87b6681b8c3755d6ea012c514b2f90f181e7
+  commit: 9adff376483362227cf573654b5ed744d9cc1c2c
   dirty: false
 versions:
   python: 3.11.7
@@ -211,6 +217,11 @@ base_config:
     stance_rise_rate: 0.2
     reflex_lift: 0.05
     torque_margin: 5.0
+    joint_margin: 0.05
+    joint_stiffness: 3000.0
+    joint_damping: 20.0
+    speed_limit: 10.0
+    speed_damping: 25.0
   errors:
     map:
       noise_std: 0.0
