@@ -1,5 +1,5 @@
 name: robustness_map_noise
-started: '2026-12-21T19:28:06+00:00'
+started: '2026-12-21T21:41:32+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: a52f87b6681b8c3755d6ea012c514b2f90f181e7
+  commit: 9adff376483362227cf573654b5ed744d9cc1c2c
   dirty: false
 versions:
   python: 3.11.7
@@ -212,6 +212,11 @@ base_config:
     stance_rise_rate: 0.2
     reflex_lift: 0.05
     torque_margin: 5.0
+    joint_margin: 0.05
+    joint_stiffness: 3000.0
+    joint_damping: 20.0
+    speed_limit: 10.0
+    speed_damping: 25.0
   errors:
     map:
       noise_std: 0.0
