@@ -1,5 +1,5 @@
 name: robustness_push_stones12
-started: '2026-12-21T16:14:35+00:00'
+started: '2026-12-21T22:18:46+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=stepping_stones
@@ -28,7 +28,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 7264bfa4a819cee3eb3dbd7d6a613f80bdc6490f
+  commit: 9adff376483362227cf573654b5ed744d9cc1c2c
   dirty: false
 versions:
   python: 3.11.7
@@ -222,6 +222,12 @@ base_config:
     stance_reach: 0.66
     stance_rise_rate: 0.2
     reflex_lift: 0.05
+    torque_margin: 5.0
+    joint_margin: 0.05
+    joint_stiffness: 3000.0
+    joint_damping: 20.0
+    speed_limit: 10.0
+    speed_damping: 25.0
   errors:
     map:
       noise_std: 0.0
