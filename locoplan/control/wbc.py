@@ -302,11 +302,11 @@ class WholeBodyController:
         joint already past it can only be brought back). u itself where no joint is in either
         zone."""
         side = q - self._q_mid
-        speed = np.abs(qd)
-        if speed.max() <= self._v_lim and (np.abs(side) <= self._q_half).all():
+        dist, speed = np.abs(side), np.abs(qd)
+        if speed.max() <= self._v_lim and (dist <= self._q_half).all():
             return u  # every joint inside both zones (the servo loop's every step: kept short)
         self.stats.limiter_steps += 1
-        inside = np.abs(side) - self._q_half  # > 0: within the margin of a stop (or past it)
+        inside = dist - self._q_half  # > 0: within the margin of a stop (or past it)
         fast = speed - self._v_lim  # > 0: faster than the speed limit
         out = np.sign(side)  # towards the nearer stop
         depth = np.maximum(inside, 0.0)
