@@ -169,3 +169,36 @@ def test_skipping_leg_points_above_their_tile_changes_no_bit(terrain):
         clearance = [kernel.TERMS.index("clearance"), kernel.TERMS.index("next_swing")]
         _, skipped = kernel.objective(u, excess, all_skipped)
         assert (skipped[:, clearance] < reference[:, clearance]).any()
+
+
+def test_hfe_excess_and_knee_without_trigonometry_match_the_angle():
+    """kernel._hfe (the knee by the angle-sum identities, the angle only outside the range's
+    sector) against horizon.hfe_excess and the knee (-l1 sin theta, l1 cos theta) of
+    horizon.hfe_angle: feet all around the HFE (r >= 0, as the kernel's callers clamp it), in
+    and out of reach, for both knee directions; and a leg whose range is not inside
+    (-pi / 2, pi / 2) takes the angle's path (no sector) with the same result."""
+    from locoplan.planning import horizon
+
+    l1, l2 = 0.35, 0.35
+    hips = np.zeros((4, 6))
+    hips[:, 3:5] = [[-0.723, 1.072], [-1.072, 0.723], [-1.072, 0.723], [-2.0, 1.9]]
+    hips[:, 5] = [1.0, -1.0, 1.0, -1.0]
+    lims = kernel._range_sectors(hips)
+    assert np.isfinite(lims[:3]).all() and np.isnan(lims[3]).all()
+    rng = np.random.default_rng(5)
+    u = rng.uniform(-0.8, 0.8, 4000)
+    r = np.abs(rng.uniform(-0.8, 0.8, 4000))
+    inside = 0
+    for f in range(4):
+        theta = horizon.hfe_angle(np.column_stack([u, np.zeros_like(u)]), r, 0.0, l1, l2,
+                                  hips[f, 5])
+        ref = horizon.hfe_excess(np.column_stack([u, np.zeros_like(u)]), r, 0.0, l1, l2,
+                                 hips[f, 3], hips[f, 4], hips[f, 5])
+        for k in range(len(u)):
+            ex, ku, kr = kernel._hfe(u[k], r[k], float(np.hypot(u[k], r[k])), l1, l2, hips,
+                                     lims, f)
+            assert ex == pytest.approx(ref[k], abs=1e-12)
+            assert (ku, kr) == pytest.approx((-l1 * np.sin(theta[k]), l1 * np.cos(theta[k])),
+                                             abs=1e-12)
+            inside += ex == 0.0
+    assert 0 < inside < 4 * len(u)  # both paths ran

@@ -69,6 +69,11 @@ class KernelProblem:
     weights: NDArray     # (len(TERMS),)
     flags: NDArray       # (5,) int64: use_xi, use_fixed, use_anchors, rule (0 paper, 1 neutral,
                          # 2 command), lateral_from_path
+    hfe_sectors: NDArray | None = None  # (4, 4) _range_sectors(hips), filled in when None
+
+    def __post_init__(self) -> None:
+        if self.hfe_sectors is None:
+            object.__setattr__(self, "hfe_sectors", _range_sectors(self.hips))
 
 
 # indices into params
@@ -126,12 +131,44 @@ def tile_max(z: NDArray, n: int = TILE) -> NDArray:
 
 
 @njit(cache=True, inline="always")
-def _theta(u, r, d, l1, l2, sign):
-    """HFE angle [rad] of a foot u along and r down the leg's plane, d from the HFE
-    (horizon.hfe_angle)."""
+def _hfe(u, r, d, l1, l2, hips, lims, f):
+    """Leg f's HFE excess and knee for a foot u along and r down the leg's plane, d from the
+    HFE: (the arc [m] the knee travels outside the HFE range, thigh x radians
+    (horizon.hfe_excess); the knee's (along, down) position [m] in that plane).
+
+    The HFE angle theta is horizon.hfe_angle's, a + sign b with (sin a, cos a) = (-u, r) / d
+    and cos b the law of cosines'. Its sine and cosine come from the angle-sum identities (no
+    trigonometric call: the same knee to ~1e-16 m), and a thigh inside the range's sector
+    (lims[f]: cosine and sine of its two ends, _range_sectors) has no excess, so the angle
+    itself (an atan2 and an acos, the costliest calls of an evaluation) is computed only for
+    a thigh outside it. Exact: with r >= 0, theta lies in (-3 pi / 2, 3 pi / 2), and a range
+    inside (-pi / 2, pi / 2) contains no direction of a theta outside it."""
     dd = max(d, 1e-9)
     ca = min(max((l1 * l1 + dd * dd - l2 * l2) / (2.0 * l1 * dd), -1.0), 1.0)
-    return math.atan2(-u, r) + sign * math.acos(ca)
+    sign = hips[f, 5]
+    if d >= 1e-9:
+        sa, cs = -u / dd, r / dd
+        sb = sign * math.sqrt(max(1.0 - ca * ca, 0.0))
+        st, ct = sa * ca + cs * sb, cs * ca - sa * sb
+        if (st * lims[f, 0] - ct * lims[f, 1] >= 0.0
+                and lims[f, 3] * ct - lims[f, 2] * st >= 0.0):
+            return 0.0, -l1 * st, l1 * ct
+    th = math.atan2(-u, r) + sign * math.acos(ca)
+    if d < 1e-9:  # the foot at the HFE (degenerate): the angle's own sine and cosine
+        st, ct = math.sin(th), math.cos(th)
+    return (l1 * (max(hips[f, 3] - th, 0.0) + max(th - hips[f, 4], 0.0)), -l1 * st,
+            l1 * ct)
+
+
+def _range_sectors(hips):
+    """(4, 4): cosine and sine of each leg's HFE range ends (lo, hi = hips[:, 3:5]) for
+    _hfe's sector test; NaN (no shortcut: every comparison with NaN is false) for a leg whose
+    range is not inside (-pi / 2, pi / 2), where the test would not be exact."""
+    lo, hi = hips[:, 3], hips[:, 4]
+    out = np.column_stack([np.cos(lo), np.sin(lo), np.cos(hi), np.sin(hi)])
+    ok = (lo > -math.pi / 2) & (hi < math.pi / 2) & (lo <= hi)
+    out[~ok] = np.nan
+    return np.ascontiguousarray(out)
 
 
 @njit(cache=True, inline="always")
@@ -197,17 +234,16 @@ def _trunk_rel(fx, fy, fz, cx, cy, ground, pitch, hu, hw, hz, h_com, R):
 
 
 @njit(cache=True, inline="always")
-def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, tiles, x0, y0, res, rs, rt,
+def _dip(fx, fy, fz, u, r, rho, dz, uk, rk, hdx, hdy, pitch, z, tiles, x0, y0, res, rs, rt,
          margin):
     """How deep [m] the leg's sample points (horizon.LEG_SAMPLES) dip below their capsule's
     radius plus margin above the terrain z (horizon.leg_clearance), the foot centre at
     (fx, fy, fz), u along and r down the leg's plane from the HFE, rho from the HAA axis, dz
-    above the hip in the trunk's frame (_trunk_rel), th the HFE angle (_theta), the trunk
+    above the hip in the trunk's frame (_trunk_rel), the knee at (uk, rk) (_hfe), the trunk
     heading (hdx, hdy) and pitched nose up by pitch. A point that clears its tile's highest node
     (tiles, tile_max of z) by _SKIP does not dip: its lookup is skipped (most of a leg is far
     above the ground; the lookups were a quarter of an evaluation), the same sum."""
     ny, nx = z.shape
-    uk, rk = -l1 * math.sin(th), l1 * math.cos(th)
     cz = -dz / max(rho, 1e-9)
     cp, sp = math.cos(pitch), math.sin(pitch)
     e = 0.0
@@ -233,7 +269,7 @@ def _dip(fx, fy, fz, u, r, rho, dz, th, hdx, hdy, pitch, l1, z, tiles, x0, y0, r
 
 
 @njit(cache=True, inline="always")
-def _stance(feet, hips, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2, dip_on, z,
+def _stance(feet, hips, lims, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2, dip_on, z,
             tiles, x0, y0, res, footr, rs, rt, margin):
     """(reach, dip) [m] of the four legs on the ground, the trunk at (cx, cy), h_com over
     ground, pitched by pitch: the summed excess over reach_max of their stretch
@@ -250,17 +286,17 @@ def _stance(feet, hips, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l1, l2,
         d = math.sqrt(u * u + r * r)
         if d > reach_max:
             e += d - reach_max
-        th = _theta(u, r, d, l1, l2, hips[f, 5])
-        e += l1 * (max(hips[f, 3] - th, 0.0) + max(th - hips[f, 4], 0.0))
+        ex, uk, rk = _hfe(u, r, d, l1, l2, hips, lims, f)
+        e += ex
         if dip_on:
-            e_dip += _dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, r, rho, dz, th,
-                          R[0, 0], R[1, 0], pitch, l1, z, tiles, x0, y0, res, rs, rt, margin)
+            e_dip += _dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, r, rho, dz, uk, rk,
+                          R[0, 0], R[1, 0], pitch, z, tiles, x0, y0, res, rs, rt, margin)
     return e, e_dip
 
 
 @njit(cache=True)
 def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0, g1, p1,
-                  hips, i, R, h_com, hfe, l1, l2, dip_on, z, tiles, x0g, y0g, res, footr, rs,
+                  hips, lims, i, R, h_com, hfe, l1, l2, dip_on, z, tiles, x0g, y0g, res, footr, rs,
                   rt, legm, k_step):
     """HorizonModel._swing_checks for one swing of leg i from (lx, ly, lz) to (fx, fy, fz):
     the deepest HFE excess and the deepest leg dip [m] at horizon.SWING_CHECKS, the hip moving
@@ -285,11 +321,11 @@ def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0,
                                  hips[i, 2], h_com, R)
         rho = math.sqrt(ww * ww + ddz * ddz)
         rr = max(rho - hfe, 0.0)
-        th = _theta(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 5])
-        hmax = max(hmax, l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0)))
+        ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims, i)
+        hmax = max(hmax, ex)
         if dip_on:
-            dmax = max(dmax, _dip(qx, qy, pz + footr, uu, rr, rho, ddz, th, R[0, 0], R[1, 0],
-                                  pk, l1, z, tiles, x0g, y0g, res, rs, rt, legm))
+            dmax = max(dmax, _dip(qx, qy, pz + footr, uu, rr, rho, ddz, uk, rk, R[0, 0], R[1, 0],
+                                  pk, z, tiles, x0g, y0g, res, rs, rt, legm))
     return hmax, dmax
 
 
@@ -307,15 +343,16 @@ def _required_apex(g, z0, z1, sa, clear, near, tol):
     for k in range(1, _NS - 1):
         si = k / (_NS - 1.0)
         b = _SB[k]
-        if si < sa:
-            q, zref, away = _blend(min(si / sa, 1.0)), z0, b >= near
-        else:
-            q, zref, away = _blend(min(max((si - sa) / (1.0 - sa), 0.0), 1.0)), z1, 1.0 - b >= near
-        if away and g[k] > zref + (OBSTACLE_STEP + tol):
+        rising = si < sa
+        zref = z0 if rising else z1
+        away = b >= near if rising else 1.0 - b >= near
+        if away and g[k] > zref + (OBSTACLE_STEP + tol):  # the blend only at an obstacle
             need = g[k] + clear
-            if si < sa:
+            if rising:
+                q = _blend(min(si / sa, 1.0))
                 r = zref + (need - zref) / max(q, 1e-9)
             else:
+                q = _blend(min(max((si - sa) / (1.0 - sa), 0.0), 1.0))
                 r = (need - zref * q) / max(1.0 - q, 1e-9)
             best = max(best, r)
     return best
@@ -326,13 +363,13 @@ def _swing_shape(lx, ly, z0, fx, fy, z1, zf, x0, y0, res, step_h, s_def, params,
     """horizon.swing_shape for one swing over the dilated map zf: (apex [m], apex time);
     g (_NS,) a work buffer."""
     dx, dy = fx - lx, fy - ly
+    tol = params[_P_SWTOL]
     gmax = -math.inf
     for k in range(1, _NS - 1):
         b = _SB[k]
         gk = _bilinear(zf, x0, y0, res, lx + dx * b, ly + dy * b)
         g[k] = gk
         gmax = max(gmax, gk)
-    tol = params[_P_SWTOL]
     apex0 = max(max(z0, z1), gmax - tol) + step_h
     clear = params[_P_SWCLEAR]
     near = 2.0 * params[_P_FOOTR] / max(math.sqrt(dx * dx + dy * dy), 1e-9)
@@ -393,7 +430,7 @@ def _edge_distance(feet, e, px, py):
 @njit(cache=True)
 def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support, t_nom, com,
                vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, zfoot, zleg,
-               ztiles, cmap, grid, hips, params, weights, flags, out):
+               ztiles, cmap, grid, hips, lims, params, weights, flags, out):
     P = U.shape[0]
     H = t_idx.shape[0]
     K = samples.shape[0]
@@ -425,7 +462,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
     sa0 = sb0 = r_end0 = d_end0 = 0.0
     if H > 0:
         _, _, _, sa0, sb0 = _plane(feet0, support[0])
-        r_end0, d_end0 = _stance(feet0, hips, R, com[0], com[1], g_s0, p_s0, h_nom, reach_max,
+        r_end0, d_end0 = _stance(feet0, hips, lims, R, com[0], com[1], g_s0, p_s0, h_nom, reach_max,
                                  hfe, l1, l2, dip_on, zleg, ztiles, x0g, y0g, res, footr, rs, rt,
                                  legm)
     full = np.empty(H, np.bool_)  # four-leg support, in _ALL4's order: its plane is _frame's
@@ -563,7 +600,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                                          gbuf)
                 up, down = apex - feet[i, 2], apex - fz
                 dxy = math.sqrt((fx - feet[i, 0]) ** 2 + (fy - feet[i, 1]) ** 2)
-                vpk = 0.0
+                vpk2 = 0.0
                 hmax = 0.0
                 dmax = 0.0
                 for k in range(_NS):
@@ -578,7 +615,7 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                         dz = down
                     vh = dxy * 30.0 * sk * sk * (1 - sk) ** 2
                     vz = dz * 30.0 * s2 * s2 * (1 - s2) ** 2 * kk
-                    vpk = max(vpk, math.sqrt(vh * vh + vz * vz))
+                    vpk2 = max(vpk2, vh * vh + vz * vz)
                 lx, ly, lz = feet[i, 0], feet[i, 1], feet[i, 2]
                 feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
                 # the landed feet's plane (_frame's), kept for the next swing's lift-off below
@@ -586,9 +623,9 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 g_e, p_e = _ground(lmx, lmy, lmz, la, lb, xe, ye), follow * math.atan(
                     la * hdx + lb * hdy)
                 hmax, dmax = _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x, y, xe, ye, g_s,
-                                           p_s, g_e, p_e, hips, i, R, h_nom, hfe, l1, l2, dip_on,
-                                           zleg, ztiles, x0g, y0g, res, footr, rs, rt, legm,
-                                           2)
+                                           p_s, g_e, p_e, hips, lims, i, R, h_nom, hfe, l1, l2,
+                                           dip_on, zleg, ztiles, x0g, y0g, res, footr, rs, rt,
+                                           legm, 2)
                 if next_on:
                     # the leg's next swing, one stride on at the commanded speed
                     # (horizon.HorizonModel._next_swing)
@@ -608,8 +645,8 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                     g_d, p_d = _frame(feet, cdx, cdy, hdx, hdy, follow)
                     feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
                     h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx,
-                                           cdy, g_l, p_l, g_d, p_d, hips, i, R, h_nom, hfe, l1,
-                                           l2, True, zleg, ztiles, x0g, y0g, res, footr, rs,
+                                           cdy, g_l, p_l, g_d, p_d, hips, lims, i, R, h_nom, hfe,
+                                           l1, l2, True, zleg, ztiles, x0g, y0g, res, footr, rs,
                                            rt, legm, 4)
                     e_next += h2 + d2
                     # the leg at that lift-off (horizon.HorizonModel._next_swing)
@@ -617,18 +654,19 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                                              hips[i, 1], hips[i, 2], h_nom, R)
                     rho = math.sqrt(ww * ww + ddz * ddz)
                     rr = max(rho - hfe, 0.0)
-                    th = _theta(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips[i, 5])
-                    e_next += l1 * (max(hips[i, 3] - th, 0.0) + max(th - hips[i, 4], 0.0))
-                    e_next += _dip(fx, fy, fz + footr, uu, rr, rho, ddz, th, hdx, hdy, p_l, l1,
+                    ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims,
+                                      i)
+                    e_next += ex
+                    e_next += _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy, p_l,
                                    zleg, ztiles, x0g, y0g, res, rs, rt, legm)
                 e_reach += hmax
                 e_clear += dmax
-                vpk /= Tj
+                vpk = math.sqrt(vpk2) / Tj  # sqrt is monotonic: the largest speed's root
                 if vpk > v_swing:
                     e_swing += vpk - v_swing
             else:  # the feet of the phase start: their plane and pitch (_frame's)
                 g_e, p_e = _ground(lmx, lmy, lmz, la, lb, xe, ye), p_s
-            r_end, d_end = _stance(feet, hips, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
+            r_end, d_end = _stance(feet, hips, lims, R, xe, ye, g_e, p_e, h_nom, reach_max, hfe, l1,
                                    l2, dip_on, zleg, ztiles, x0g, y0g, res, footr, rs, rt, legm)
             e_reach += r_end
             if dip_on:
@@ -691,7 +729,8 @@ def warm_problem(horizon: int = 6) -> KernelProblem:
         com=np.zeros(2), vel=np.zeros(2), cop=np.zeros(2), feet=feet, R=np.eye(2),
         offsets=np.ascontiguousarray(feet[:, :2]), xi_ref=np.full((H, 2), np.nan),
         fixed=np.full((H, 2), np.nan), anchors=np.full((H, 2), np.nan),
-        samples=np.array([0.0, 0.5, 1.0]), z=z, zfoot=z, zleg=z, zleg_tiles=tile_max(z), cost=z,
+        samples=np.array([0.0, 0.5, 1.0]), z=z, zfoot=z, zleg=z, zleg_tiles=tile_max(z),
+        cost=z,
         grid=np.array([-1.0, -1.0, 0.3, 1.1, 1.1, np.nan, 0.0]),
         hips=np.zeros((4, 6)), params=params, weights=np.ones(len(TERMS)),
         flags=np.zeros(5, dtype=i64))
@@ -705,6 +744,6 @@ def objective(U: NDArray, excess: NDArray, kp: KernelProblem) -> tuple[NDArray, 
     _objective(U, np.ascontiguousarray(excess, dtype=np.float64), kp.t_idx, kp.dp_idx,
                kp.df_idx, kp.cop0_idx, kp.swing, kp.edges, kp.support, kp.t_nom, kp.com,
                kp.vel, kp.cop, kp.feet, kp.R, kp.offsets, kp.xi_ref, kp.fixed, kp.anchors,
-               kp.samples, kp.z, kp.zfoot, kp.zleg, kp.zleg_tiles, kp.cost, kp.grid, kp.hips,
-               kp.params, kp.weights, kp.flags, out)
+               kp.samples, kp.z, kp.zfoot, kp.zleg, kp.zleg_tiles, kp.cost, kp.grid,
+               kp.hips, kp.hfe_sectors, kp.params, kp.weights, kp.flags, out)
     return out @ kp.weights, out
