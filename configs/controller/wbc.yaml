@@ -24,7 +24,14 @@ servo_loop: true         # true: the joint PD (kp_joint, kd_joint) runs at every
                          #   overshoots the lower leg within a 4 ms tick, and one tick of delay
                          #   spun a swing knee past its speed limit in every trial)
 early_touchdown: 0.6     # a swing foot touching ground past this fraction of the swing has landed (our choice)
-attitude_follow: 1.0     # fraction of the stance plane's roll/pitch the trunk follows (paper: 1)
+attitude_follow: 0.5     # fraction of the stance plane's roll/pitch the trunk follows (paper: 1;
+                         #   the planner's model of the trunk uses the same value). Our choice: on
+                         #   14 cm stairs the whole plane pitched the trunk 17-19 deg nose up,
+                         #   which swung the hind hips back and down, and the forward-pointing hind
+                         #   knees met the riser ahead (coupled, 20 seeds: 14/20 at 1.0; 0.7: 19,
+                         #   0.5: 18, 0.3: 14, 0: 7, the level trunk leaving the hind legs
+                         #   stretched; 10 cm risers on 30 cm treads up and down: 11/20 at 1.0,
+                         #   17 at 0.5, 13 at 0.7; paper_stones 20/20 either way)
 late_reach_down: 0.06    # [m] a late swing foot keeps reaching down this far (our choice)
 late_reach_time: 0.15    # [s] ...over at most this long, then it is taken as landed (our choice)
 normal_window: 0.10      # [m] on a perceived map (errors.map) a foot's contact normal is the plane
