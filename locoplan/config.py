@@ -343,7 +343,39 @@ def _has_interpolation(node: Any) -> bool:
 
 
 def to_yaml(cfg: DictConfig) -> str:
-    return OmegaConf.to_yaml(cfg, resolve=True)
+    """OmegaConf.to_yaml(cfg, resolve=True), on libyaml's C emitter where PyYAML has it
+    (:func:`_yaml_dumper`)."""
+    import yaml
+
+    container = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    return yaml.dump(container, default_flow_style=False, allow_unicode=True, sort_keys=False,
+                     Dumper=_yaml_dumper())
+
+
+_YAML_DUMPER: Any = None
+
+
+def _yaml_dumper() -> Any:
+    """OmegaConf.to_yaml's dumper (omegaconf._utils.get_omega_conf_dumper: a string that would
+    read as a bool or a number is quoted) on libyaml's C emitter where PyYAML has it: the same
+    text (tests/test_yaml_speed.py checks every sweep preset's configs), in about a third of the
+    time (a sweep's parent writes every trial's config: 40 ms a trial in pure Python, issue 12);
+    else OmegaConf's own dumper."""
+    global _YAML_DUMPER
+    if _YAML_DUMPER is None:
+        import yaml
+        from omegaconf._utils import get_omega_conf_dumper
+
+        base = get_omega_conf_dumper()
+        _YAML_DUMPER = base
+        if getattr(yaml, "__with_libyaml__", False):
+            class CDumper(yaml.CDumper):
+                pass
+
+            CDumper.yaml_representers = dict(base.yaml_representers)
+            CDumper.yaml_multi_representers = dict(base.yaml_multi_representers)
+            _YAML_DUMPER = CDumper
+    return _YAML_DUMPER
 
 
 _YAML_LOADER: Any = None

@@ -57,7 +57,10 @@ def config_hash(cfg: DictConfig, seed: int, digests: dict[str, str] | None = Non
     SHA-256. A config that names no file hashes as before file digests were added.
     ``digests``: a path -> SHA-256 memo shared by the calls of one sweep, so that each file is
     read once."""
-    text = yaml.safe_dump(OmegaConf.to_container(cfg, resolve=True), sort_keys=True)
+    # yaml.safe_dump's text, on libyaml's C emitter where PyYAML has it (the same text:
+    # tests/test_yaml_speed.py; a quarter of the time, 27 ms a trial in pure Python)
+    text = yaml.dump(OmegaConf.to_container(cfg, resolve=True), sort_keys=True,
+                     Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper))
     text = f"{text}\nseed={int(seed)}\n"
     for key, digest in file_digests(cfg, file_keys, digests).items():
         text += f"{key} sha256={digest}\n"
