@@ -11,6 +11,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+TERMS = ("step_duration", "step_length", "velocity", "energy", "terrain", "holes", "stability",
+         "pendulum", "capture", "region", "reach", "swing_speed", "box", "clearance", "next_swing")
+"""The terms a planner's ``weights`` may name, in the order of the compiled objective's
+(planning/kernel.py) output columns. Defined here, not in the kernel, so that checking a config
+(the sweep's parent validates every grid point) does not import numba (0.3-0.5 s)."""
+
 
 def step_duration(t_end: NDArray, t_nominal: NDArray) -> NDArray:
     """Seed eq. 4: (sum_i (t_i - t_i^nom))^2 [s^2].

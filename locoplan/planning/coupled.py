@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from locoplan.control.params import ControllerParams
-from locoplan.planning import cart_table, costs, kernel, support
+from locoplan.planning import cart_table, costs, support
 from locoplan.planning.gait import Gait
 from locoplan.planning.horizon import (
     CCW,
@@ -31,6 +31,12 @@ from locoplan.planning.optimizer import CMASettings, minimize
 from locoplan.planning.params import CoupledParams
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
 from locoplan.planning.variables import Layout, make_layout
+
+if TYPE_CHECKING:
+    from locoplan.planning import kernel
+# The compiled kernel (and numba, 0.3-0.5 s to import) is imported where a plan is made, not
+# here: building a planner to check a config (a sweep's parent validates every grid point)
+# does not need it.
 
 
 def _readonly(a: NDArray) -> NDArray:
@@ -163,6 +169,8 @@ class CoupledPlanner:
         cached = self._grid_cache
         if cached is not None and all(a is b for a, b in zip(cached[0], src, strict=True)):
             return cached[1]
+        from locoplan.planning import kernel
+
         grids = (*(_readonly(a) for a in src), kernel.tile_max(src[2]))
         if not any(a.flags.writeable for a in src):
             self._grid_cache = (src, grids)
@@ -170,6 +178,8 @@ class CoupledPlanner:
 
     def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
         """The compiled objective's view of pb (planning/kernel.py): the same model and terms."""
+        from locoplan.planning import kernel
+
         layout, state, model, hm = pb.layout, pb.state, self.model, self.hm
         H = layout.horizon
         R = rot2(state.yaw)
@@ -492,6 +502,8 @@ class CoupledPlanner:
 
     def optimize(self, pb: Problem):
         """CMA-ES from pb.u0; returns (best u (n,), optimizer Result)."""
+        from locoplan.planning import kernel
+
         kp = self.kernel_problem(pb)
 
         def objective(z: NDArray) -> NDArray:
@@ -520,6 +532,8 @@ class CoupledPlanner:
         # one rollout of u (row 0) and of the initial guess (row 1, for what CMA-ES changed);
         # the cost terms of u from the compiled objective (== the numpy terms to 1e-9,
         # tests/test_kernel.py), without its box term: u is inside its box
+        from locoplan.planning import kernel
+
         traj = self.simulate(np.stack([u, pb.u0]), pb, costs=False)
         _, out = kernel.objective(u[None, :], np.zeros(1), self.kernel_problem(pb))
         terms = {k: out[:, i] for i, k in enumerate(kernel.TERMS) if k != "box"}

@@ -28,11 +28,9 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-GRAVITY = 9.81  # [m/s^2], as planning/cart_table.py
+from locoplan.planning.costs import TERMS  # the order of the (P, len(TERMS)) output
 
-TERMS = ("step_duration", "step_length", "velocity", "energy", "terrain", "holes", "stability",
-         "pendulum", "capture", "region", "reach", "swing_speed", "box", "clearance", "next_swing")
-"""Order of the terms in the kernel's (P, len(TERMS)) output."""
+GRAVITY = 9.81  # [m/s^2], as planning/cart_table.py
 
 
 @dataclass(frozen=True)

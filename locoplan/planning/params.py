@@ -75,7 +75,7 @@ class CoupledParams:
     warm_start: bool
     cop_variables: str  # one of COP_VARIABLES
     free_start_cop: bool
-    weights: Mapping[str, float]  # cost term (kernel.TERMS) -> weight >= 0; absent: 0
+    weights: Mapping[str, float]  # cost term (costs.TERMS) -> weight >= 0; absent: 0
     cma: CMASettings  # popsize >= 2, sigma0 > 0, max_iter >= 0, patience >= 1, tol_rel >= 0
     sigma_groups: Mapping[str, float]  # SIGMA_GROUPS -> multiplier of sigma0 > 0 (cma.*)
 
@@ -85,7 +85,7 @@ class CoupledParams:
         can be made with or a key the block (or its bounds, timing, cma or cma.sigma_groups)
         does not have. ``timing`` absent is null; a cost term absent from ``weights`` weighs
         0; every other key must be given."""
-        from locoplan.planning import kernel
+        from locoplan.planning.costs import TERMS
         from locoplan.planning.optimizer import CMASettings
 
         k = PlannerKeys(pc)
@@ -102,7 +102,7 @@ class CoupledParams:
                       stance_T=k.range("bounds.stance_T", " [s]"),
                       cop_shift=k.pair("bounds.cop_shift", " [m] (x, y half-widths)"),
                       foothold=k.pair("bounds.foothold", " [m] (x, y sizes)"))
-        weights = k.mapping("weights", kernel.TERMS, "expected a cost term, one of")
+        weights = k.mapping("weights", TERMS, "expected a cost term, one of")
         k.known("cma", CMA)
         sigma_groups = k.mapping("cma.sigma_groups", SIGMA_GROUPS,
                                  "expected a variable group, one of", positive=True)
