@@ -1,5 +1,5 @@
 name: robustness_map_noise
-started: '2026-12-21T21:41:32+00:00'
+started: '2026-12-22T01:50:09+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 9adff376483362227cf573654b5ed744d9cc1c2c
+  commit: 26023f8e3a331cff93994e973c6b7c073b982e5e
   dirty: false
 versions:
   python: 3.11.7
@@ -196,7 +196,7 @@ base_config:
     kd_joint: 5.0
     servo_loop: true
     early_touchdown: 0.6
-    attitude_follow: 1.0
+    attitude_follow: 0.5
     late_reach_down: 0.06
     late_reach_time: 0.15
     normal_window: 0.1
