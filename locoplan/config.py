@@ -12,6 +12,7 @@ Configs are searched in the folders of :func:`locoplan.paths.config_dirs`, first
 from __future__ import annotations
 
 import copy
+import functools
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, cast
@@ -352,65 +353,57 @@ def to_yaml(cfg: DictConfig) -> str:
                      Dumper=_yaml_dumper())
 
 
-_YAML_DUMPER: Any = None
-
-
+@functools.cache
 def _yaml_dumper() -> Any:
     """OmegaConf.to_yaml's dumper (omegaconf._utils.get_omega_conf_dumper: a string that would
     read as a bool or a number is quoted) on libyaml's C emitter where PyYAML has it: the same
     text (tests/test_yaml_speed.py checks every sweep preset's configs), in about a third of the
     time (a sweep's parent writes every trial's config: 40 ms a trial in pure Python, issue 12);
     else OmegaConf's own dumper."""
-    global _YAML_DUMPER
-    if _YAML_DUMPER is None:
-        import yaml
-        from omegaconf._utils import get_omega_conf_dumper
+    import yaml
+    from omegaconf._utils import get_omega_conf_dumper
 
-        base = get_omega_conf_dumper()
-        _YAML_DUMPER = base
-        if getattr(yaml, "__with_libyaml__", False):
-            class CDumper(yaml.CDumper):
-                pass
+    base = get_omega_conf_dumper()
+    if not getattr(yaml, "__with_libyaml__", False):
+        return base
 
-            CDumper.yaml_representers = dict(base.yaml_representers)
-            CDumper.yaml_multi_representers = dict(base.yaml_multi_representers)
-            _YAML_DUMPER = CDumper
-    return _YAML_DUMPER
+    class CDumper(yaml.CDumper):
+        pass
+
+    CDumper.yaml_representers = dict(base.yaml_representers)
+    CDumper.yaml_multi_representers = dict(base.yaml_multi_representers)
+    return CDumper
 
 
-_YAML_LOADER: Any = None
-
-
+@functools.cache
 def _yaml_loader() -> Any:
     """OmegaConf.load's YAML loader (omegaconf._utils.get_yaml_loader: its float resolver, no
     timestamps, duplicate keys refused) on libyaml's C parser where PyYAML has it: the same
     values, parsed in about a sixth of the time (a sweep's worker reads its trial's config,
     issue 12); else OmegaConf's own loader."""
-    global _YAML_LOADER
-    if _YAML_LOADER is None:
-        import yaml
-        from omegaconf._utils import get_yaml_loader
+    import yaml
+    from omegaconf._utils import get_yaml_loader
 
-        base = get_yaml_loader()
-        _YAML_LOADER = base
-        if getattr(yaml, "__with_libyaml__", False):
-            class CLoader(yaml.CSafeLoader):
-                def construct_mapping(self, node: Any, deep: bool = False) -> Any:
-                    keys = set()  # as OmegaConf's loader: a duplicate key is an error
-                    for key_node, _ in node.value:
-                        if key_node.tag != yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG:
-                            continue
-                        if key_node.value in keys:
-                            raise yaml.constructor.ConstructorError(
-                                "while constructing a mapping", node.start_mark,
-                                f"found duplicate key {key_node.value}", key_node.start_mark)
-                        keys.add(key_node.value)
-                    return super().construct_mapping(node, deep=deep)
+    base = get_yaml_loader()
+    if not getattr(yaml, "__with_libyaml__", False):
+        return base
 
-            CLoader.yaml_implicit_resolvers = copy.deepcopy(base.yaml_implicit_resolvers)
-            CLoader.yaml_constructors = dict(base.yaml_constructors)
-            _YAML_LOADER = CLoader
-    return _YAML_LOADER
+    class CLoader(yaml.CSafeLoader):
+        def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+            keys = set()  # as OmegaConf's loader: a duplicate key is an error
+            for key_node, _ in node.value:
+                if key_node.tag != yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG:
+                    continue
+                if key_node.value in keys:
+                    raise yaml.constructor.ConstructorError(
+                        "while constructing a mapping", node.start_mark,
+                        f"found duplicate key {key_node.value}", key_node.start_mark)
+                keys.add(key_node.value)
+            return super().construct_mapping(node, deep=deep)
+
+    CLoader.yaml_implicit_resolvers = copy.deepcopy(base.yaml_implicit_resolvers)
+    CLoader.yaml_constructors = dict(base.yaml_constructors)
+    return CLoader
 
 
 def load_yaml(path: str) -> DictConfig:
