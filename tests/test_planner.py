@@ -61,9 +61,7 @@ def test_optimized_plan_beats_the_nominal_plan_on_stepping_stones():
 @pytest.mark.slow
 @pytest.mark.parametrize("planner,velocity", [
     ("coupled", 0.15),
-    pytest.param("coupled", 0.30, marks=pytest.mark.xfail(strict=True, reason=(
-        "known at this commit: planner.swing_speed_max (1.8 m/s) caps the crawl near 0.2 m/s "
-        "(a 0.30 m/s crawl swings its feet at ~2.3 m/s); the plan holds 0.18 m/s"))),
+    ("coupled", 0.30),
     ("decoupled", 0.15), ("decoupled", 0.30)])
 def test_planned_velocity_matches_the_command_on_flat_ground(planner, velocity):
     """No stride constant: the footholds follow the plan's own speed (issue 10)."""
@@ -77,6 +75,52 @@ def test_planned_velocity_matches_the_command_on_flat_ground(planner, velocity):
     x1, t1 = steady[-1].end()[0][0], steady[-1].t_end
     v = (x1 - x0) / (t1 - t0)
     assert v == pytest.approx(float(cfg.gait.velocity), rel=0.10)
+
+
+def test_the_guess_takes_the_cadence_the_objective_scores_lowest():
+    """planner.cadence: one initial guess per scale of the nominal durations (its own foothold
+    search and CoP), the lowest-scoring one kept, its durations and step terms scaled."""
+    from locoplan.planning import kernel
+
+    _cfg, robot, hm, _cm, pl, gait = setup("stepping_stones", "coupled", 0, "gait.velocity=0.3")
+    st = start_state(robot, hm, gait, pl.stability_margin)
+    scales = pl.params.cadence
+    assert len(scales) > 1
+    costs_by_scale = {}
+    for c in scales:
+        pb = pl.refine_footholds(pl._problem(st, None, None, None, c))
+        assert pb.layout.cadence == c
+        T = pb.layout.nominal[pb.layout.t_idx]
+        ref = np.clip([gait.nominal_duration(k) * c for k in pb.layout.phase_index],
+                      pb.layout.lo[pb.layout.t_idx], pb.layout.hi[pb.layout.t_idx])
+        np.testing.assert_allclose(T, ref)
+        costs_by_scale[c] = float(kernel.objective(pb.u0[None, :], np.zeros(1),
+                                                   pl.kernel_problem(pb))[0][0])
+    chosen = pl.problem(st)
+    assert chosen.layout.cadence == min(costs_by_scale, key=costs_by_scale.get)
+    assert len(set(costs_by_scale.values())) == len(scales)  # the scales do differ
+
+
+@pytest.mark.slow
+def test_a_faster_command_makes_the_objective_choose_a_faster_cadence():
+    """On flat ground the objective keeps the gait's timing at 0.10 m/s and the fastest scale
+    at 0.40 m/s (a long stride at the nominal cadence takes the legs past their reach)."""
+    chosen = {}
+    for v in (0.10, 0.40):
+        cfg = compose_config(["terrain=flat", "planner=coupled", "seed=0",
+                              "planner.weights.terrain=0.0", "terrain.goal_x=2.0",
+                              f"gait.velocity={v}"])
+        plans, _ = rollout_plans(cfg)
+        chosen[v] = float(np.median([p.info["cadence"] for p in plans]))
+        scales = tuple(cfg.planner.cadence)
+    assert chosen[0.10] == max(scales)
+    assert chosen[0.40] == min(scales)
+
+
+def test_a_decoupled_planner_takes_one_cadence():
+    cfg = compose_config(["terrain=flat", "planner=decoupled", "planner.cadence=[1.0,0.8]"])
+    with pytest.raises(ConfigError, match=r"planner.cadence \[1.0, 0.8\]: expected one scale"):
+        build(cfg)
 
 
 @pytest.mark.slow

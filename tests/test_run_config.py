@@ -221,6 +221,9 @@ COUPLED_BAD = [  # one per kind of fault, and each kind of key
     ("planner.foothold_search_step=0", "planner.foothold_search_step 0: expected a positive "
                                        "number [m]"),
     ("planner.swing_speed_max=0", "planner.swing_speed_max 0: expected a positive number [m/s]"),
+    ("planner.cadence=[]", "planner.cadence []: expected a non-empty list of numbers > 0"),
+    ("planner.cadence=[1.0,0]", "planner.cadence [1.0, 0]: expected a non-empty list of numbers"),
+    ("planner.cadence=0.7", "override 'planner.cadence=0.7': expected a list like the default"),
     ("planner.leg_clearance=-0.01", "planner.leg_clearance -0.01: expected a number >= 0 [m]"),
     ("planner.terrain_threshold=-1", "planner.terrain_threshold -1: expected a number >= 0"),
     ("planner.terrain_gain=inf", "planner.terrain_gain: expected a finite number, got inf"),

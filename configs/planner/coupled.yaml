@@ -4,6 +4,12 @@ name: coupled
 horizon: 6               # phases planned ahead: one cycle (T-RO: 6 or 8 steps were no better)
 free_durations: true     # CMA-ES optimizes the phase durations (false: the gait's nominal timing)
 timing: null             # the planner's own nominal {swing, stance} durations [s]; null: the gait's
+cadence: [1.0, 0.85, 0.7, 0.55]  # scales of those durations the initial guess tries, each with
+                         # its own foothold search; the objective keeps the best, CMA-ES moves each
+                         # duration from there (ours: a faster command needs a faster cadence, not
+                         # only longer steps, or the legs run out of reach; paper_stones at
+                         # 0.30/0.40 m/s, 20 seeds: [1, 0.7] 16/18, [1, 0.85, 0.7] 17/16, these
+                         # 20/20; [1.0]: the nominal timing only, as the paper)
 energy_axes: [1.0, 1.0]  # weights of the x and y CoM accelerations in the energy term (ours: equal)
 stability_margin: 0.1    # [m] r: CoP this far inside the support polygon (T-RO's 0.1 m)
 stability_samples: 3     # CoP samples per phase (ends decide feasibility; our choice)
@@ -31,8 +37,9 @@ foothold_frame: reference  # what the foothold shifts df are relative to: 'com' 
 lateral_from_path: true  # footholds' lateral position from the commanded path, not the swaying
                          # CoM (our choice, as the nominal planner)
 foothold_search_step: 0.02  # [m] grid of the initial foothold search over the cost map (T-RO's 2 cm grid)
-swing_speed_max: 1.8     # [m/s] peak foot speed of a swing as control/swing.py executes it (our
-                         # choice: a 1.9 m/s swing drove a KFE to 13 rad/s, past HyQ's 12 rad/s; the
+swing_speed_max: 3.2     # [m/s] peak foot speed of a swing as control/swing.py executes it (our
+                         # choice, measured: paper_stones at 0.40 m/s with 0.35 s swings, 20 of 20
+                         # strict successes, the fastest joint at 10.3 of HyQ's 12 rad/s; the
                          # nominal 0.36 m step of 0.45 s peaks at 1.5 m/s)
 leg_clearance: 0.02      # [m] the shank, knee and thigh kept this far above the terrain, on top of
                          # their capsules' radii (the 'clearance' term; our choice: the foot's

@@ -4,3 +4,4 @@ defaults:
   - coupled
   - _self_
 free_durations: false
+cadence: [1.0]           # the nominal timing only (the cadence is a choice of durations)

@@ -13,6 +13,7 @@ timing:                  # W15's own timing, inside the published ranges (T-RO: 
   stance: 0.2            # that makes the cycle 2.4 s, the coupled planner's nominal cycle, so both
                          # take the same stride at the same command (our choice; one setting for
                          # every terrain: W15 tuned per terrain, we do not tune the baseline)
+cadence: [1.0]           # its timing as set, never rescaled
 energy_axes: [1.0, 1.5]  # W15: CoM accelerations with w_y = 1.5 w_x
 stability_margin: 0.06   # [m] W15: ZMP inside the support triangle shrunk by d = 6 cm
 stability_samples: 3     # CoP samples per phase (ends decide feasibility; our choice)

@@ -6,6 +6,7 @@ name: decoupled_v1
 horizon: 6               # phases planned ahead: one cycle (T-RO: 6 or 8 steps were no better)
 free_durations: false    # durations fixed at the gait's nominal values
 timing: null             # the gait's nominal timing
+cadence: [1.0]           # its timing as set, never rescaled
 energy_axes: [1.0, 1.0]  # weights of the x and y CoM accelerations in the energy term
 stability_margin: 0.1    # [m] r: CoP this far inside the support polygon (T-RO's 0.1 m)
 stability_samples: 3     # CoP samples per phase (ends decide feasibility; our choice)

@@ -268,8 +268,8 @@ class CoupledPlanner:
         seq = [dict(feet)]
         lead = 0.0
         if self.model.neutral:  # the foothold rule at the commanded speed and nominal timing
-            lead = float(neutral_lead(np.asarray(g.velocity),
-                                        np.asarray(g.cycle_duration - g.swing_duration)))
+            lead = float(neutral_lead(np.asarray(g.velocity), np.asarray(
+                (g.cycle_duration - g.swing_duration) * layout.cadence)))
         coms = self.nominal_coms(layout, state)
         for j, leg in enumerate(layout.swing_leg):
             if leg is not None:
@@ -411,21 +411,52 @@ class CoupledPlanner:
         trial's first, whose robot stands and whose start CoP may be free."""
         return self._previous is not None
 
-    def layout(self, state: PlanState, first: bool | None = None) -> Layout:
-        """The horizon's variables from this state. The initial CoP is free
-        (``planner.free_start_cop``) at the first plan only: ``first``, or (None) when this
-        planner has not planned yet (:attr:`planned`)."""
+    def layout(self, state: PlanState, first: bool | None = None,
+               cadence: float = 1.0) -> Layout:
+        """The horizon's variables from this state, the nominal durations the gait's times
+        ``cadence``. The initial CoP is free (``planner.free_start_cop``) at the first plan
+        only: ``first``, or (None) when this planner has not planned yet (:attr:`planned`)."""
         if first is None:
             first = not self.planned
         return make_layout(self.gait, state.phase, self.params.horizon, self.params.bounds,
                            free_T=self.free_T, free_df=self.free_df,
-                           free_cop0=self.params.free_start_cop and first)
+                           free_cop0=self.params.free_start_cop and first, cadence=cadence)
 
     def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None, *,
                 first: bool | None = None) -> Problem:
         """The replan's Problem; its u0 is the initial guess (reference: zero DCM offsets).
-        ``first``: see :meth:`layout` (the bench plans mid-course states with first=False)."""
-        layout = self.layout(state, first)
+        ``first``: see :meth:`layout` (the bench plans mid-course states with first=False).
+
+        With several ``planner.cadence`` scales, one guess per scale of the nominal durations
+        (its footholds searched twice, its CoP steered, its step terms' nominal timing scaled
+        with it), and the one the objective scores lowest: the cadence is the objective's
+        choice, CMA-ES then moves each duration from there. (Choosing before the second
+        foothold search, :meth:`refine_footholds`, halves the guess's cost, but crossed the 40
+        cm gap in 7 of 20 seeds instead of 14 and the 14 cm stairs in 12 instead of 18.)"""
+        scales = self.params.cadence
+        searched = feet_seq is None and self.free_df  # the footholds are the guess's own
+        refine = searched and self.params.cop_variables == "dcm"
+        if len(scales) == 1:
+            pb = self._problem(state, feet_seq, fixed_footholds, first, scales[0])
+            return self.refine_footholds(pb) if refine else pb
+        from locoplan.planning import kernel
+
+        best: tuple[float, Problem] | None = None
+        for c in scales:
+            pb = self._problem(state, feet_seq, fixed_footholds, first, c)
+            if refine:
+                pb = self.refine_footholds(pb)
+            f = float(kernel.objective(pb.u0[None, :], np.zeros(1),
+                                       self.kernel_problem(pb))[0][0])
+            if best is None or f < best[0]:
+                best = (f, pb)
+        assert best is not None
+        return best[1]
+
+    def _problem(self, state: PlanState, feet_seq, fixed_footholds, first: bool | None,
+                 cadence: float) -> Problem:
+        """The guess at one cadence, before :meth:`refine_footholds`."""
+        layout = self.layout(state, first, cadence)
         df = None
         if feet_seq is None and self.free_df:
             df = self.foothold_guess(layout, state)
@@ -436,8 +467,7 @@ class CoupledPlanner:
             u0[layout.df_idx[sw]] = df[sw]
         if self.params.cop_variables == "dcm":
             u0[layout.dp_idx] = 0.0
-            pb = Problem(layout, state, u0, xi_ref, fixed_footholds)
-            return self.refine_footholds(pb) if df is not None else pb
+            return Problem(layout, state, u0, xi_ref, fixed_footholds)
         u0[layout.dp_idx] = np.clip(u0[layout.dp_idx], layout.lo[layout.dp_idx],
                                     layout.hi[layout.dp_idx])
         return Problem(layout, state, u0, None, fixed_footholds)
@@ -561,5 +591,6 @@ class CoupledPlanner:
                 # what CMA-ES changed against its initial guess (the ablation's evidence)
                 "guess_cost": float(res.history[0][1]) if res.history else float("nan"),
                 "foothold_moved_m": float(np.median(moved)) if len(moved) else 0.0,
-                "duration_moved_s": float(np.abs(traj.T[0] - traj.T[1]).mean())}
+                "duration_moved_s": float(np.abs(traj.T[0] - traj.T[1]).mean()),
+                "cadence": pb.layout.cadence}
         return PhasePlan(phases=tuple(phases), planning_ms=ms, cost=float(total[0]), info=info)

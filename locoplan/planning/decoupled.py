@@ -44,6 +44,11 @@ class DecoupledPlanner(CoupledPlanner):
     def __init__(self, params: CoupledParams, robot, heightmap, costmap, gait,
                  rng: np.random.Generator, *, controller: ControllerParams):
         # footholds and timing are fixed before the CoM is planned
+        if len(params.cadence) != 1:
+            from locoplan.errors import ConfigError
+
+            raise ConfigError(f"planner.cadence {list(params.cadence)}",
+                              "expected one scale: a decoupled planner fixes its timing first")
         super().__init__(params, robot, heightmap, costmap, gait, rng, controller=controller,
                          free_footholds=False, free_durations=False)
         self._path_origin: tuple[float, np.ndarray] | None = None
@@ -78,7 +83,7 @@ class DecoupledPlanner(CoupledPlanner):
     def problem(self, state: PlanState, feet_seq=None, fixed_footholds=None, *,
                 first: bool | None = None) -> Problem:
         """Footholds searched on the cost map along the commanded path, then fixed."""
-        layout = self.layout(state, first)
+        layout = self.layout(state, first, self.params.cadence[0])
         fixed, df = self.fixed_footholds(layout, state)
         seq = self.nominal_feet(layout, replace(state, com=self.body(state)), df)
         pb = super().problem(state, feet_seq=seq, first=first)

@@ -40,7 +40,7 @@ offsets from a reference (dp solved in closed form)."""
 SIGMA_GROUPS = ("duration", "cop", "foothold")
 """planner.cma.sigma_groups: the variable groups whose sigma0 multipliers are given."""
 
-KEYS = ("name", "horizon", "free_durations", "timing", "energy_axes", "stability_margin",
+KEYS = ("name", "horizon", "free_durations", "timing", "cadence", "energy_axes", "stability_margin",
         "stability_samples", "bounds", "foothold_rule", "foothold_frame", "lateral_from_path",
         "foothold_search_step", "swing_speed_max", "leg_clearance", "pendulum_length",
         "terrain_threshold", "terrain_gain", "warm_start", "cop_variables", "free_start_cop",
@@ -59,6 +59,7 @@ class CoupledParams:
     horizon: int  # >= 1 phases planned ahead
     free_durations: bool  # CMA-ES optimizes the phase durations
     timing: tuple[float, float] | None  # [s] (swing, stance) > 0 each; None: the gait's
+    cadence: tuple[float, ...]  # > 0 each: the nominal timing's scales the initial guess tries
     energy_axes: tuple[float, float]  # >= 0 each, weights of the x and y CoM accelerations
     stability_margin: float  # [m] >= 0
     stability_samples: int  # >= 2 CoP samples per phase (its two ends and any between)
@@ -119,6 +120,7 @@ class CoupledParams:
         return cls(
             name=name, horizon=k.whole("horizon", 1, " of phases"),
             free_durations=k.flag("free_durations"), timing=timing,
+            cadence=k.positives("cadence", " (scales of the nominal phase durations)"),
             energy_axes=k.pair("energy_axes", " (x, y weights)", positive=False),
             stability_margin=k.non_negative("stability_margin", " [m]"),
             stability_samples=k.whole("stability_samples", 2, " of CoP samples per phase"),
@@ -217,6 +219,15 @@ class PlannerKeys:
                               f"expected a list of 2 numbers {'> 0' if positive else '>= 0'}"
                               f"{what}")
         return (float(two[0]), float(two[1]))
+
+    def positives(self, key: str, what: str) -> tuple[float, ...]:
+        """A non-empty list of numbers > 0."""
+        v = self.get(key)
+        listed = _as_list(v)
+        if not listed or not all(_is_number(x) and x > 0 for x in listed):
+            raise ConfigError(f"planner.{key} {v!r}",
+                              f"expected a non-empty list of numbers > 0{what}")
+        return tuple(float(x) for x in listed)
 
     def range(self, key: str, unit: str) -> tuple[float, float]:
         """[min, max]: two numbers, 0 < min < max."""

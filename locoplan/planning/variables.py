@@ -44,7 +44,8 @@ class Layout:
     t_idx: (H,) index of T in u; dp_idx: (H, 2); df_idx: (H, 2), -1 for stance phases;
     lo, hi: (n,) box [physical units]; free: (n,) bool; nominal: (n,) the nominal u (nominal
     durations, no CoP or foothold shift); cop0_idx: (2,) index of a shift [m] of the CoP at the
-    horizon start (the robot standing still may place it anywhere), or None (CoP continuous).
+    horizon start (the robot standing still may place it anywhere), or None (CoP continuous);
+    cadence: the scale of the gait's durations the nominal ones are (before their boxes).
     """
 
     phase_index: tuple[int, ...]
@@ -57,6 +58,7 @@ class Layout:
     free: NDArray
     nominal: NDArray
     cop0_idx: NDArray | None = None
+    cadence: float = 1.0
 
     @property
     def n(self) -> int:
@@ -102,12 +104,13 @@ class Layout:
 
 def make_layout(gait: Gait, first_phase: int, horizon: int, boxes: Boxes,
                 free_T: bool = True, free_dp: bool = True, free_df: bool = True,
-                free_cop0: bool = False) -> Layout:
+                free_cop0: bool = False, cadence: float = 1.0) -> Layout:
     """The layout of ``horizon`` phases of ``gait`` starting at phase index ``first_phase``.
 
     The CoP-shift box is centred on zero, the foothold box on the nominal foothold (df = 0),
     the duration boxes are ``boxes.swing_T`` / ``boxes.stance_T``. free_cop0 appends two
     variables: the shift of the horizon's initial CoP from the state's (CoP-shift box).
+    cadence: the nominal durations are the gait's times this (then clipped to their boxes).
     """
     lo, hi, nom, free = [], [], [], []
     t_idx, dp_idx, df_idx, legs, idx = [], [], [], [], []
@@ -123,7 +126,7 @@ def make_layout(gait: Gait, first_phase: int, horizon: int, boxes: Boxes,
         k = first_phase + i
         leg = gait.swing_leg(k)
         T_lo, T_hi = boxes.swing_T if leg else boxes.stance_T
-        T_nom = float(np.clip(gait.nominal_duration(k), T_lo, T_hi))
+        T_nom = float(np.clip(gait.nominal_duration(k) * cadence, T_lo, T_hi))
         t_idx.append(add(T_lo, T_hi, T_nom, free_T))
         dp_idx.append([add(-c, c, 0.0, free_dp) for c in boxes.cop_shift])
         if leg:
@@ -144,4 +147,5 @@ def make_layout(gait: Gait, first_phase: int, horizon: int, boxes: Boxes,
         free=np.array(free, dtype=bool),
         nominal=np.array(nom),
         cop0_idx=cop0,
+        cadence=float(cadence),
     )
