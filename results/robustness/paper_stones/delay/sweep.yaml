@@ -1,5 +1,5 @@
 name: robustness_delay
-started: '2026-12-22T01:24:41+00:00'
+started: '2026-12-25T06:17:20+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=paper_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 26023f8e3a331cff93994e973c6b7c073b982e5e
+  commit: b64974ed7c39650b3970005f34f07fd834ec2b7d
   dirty: false
 versions:
   python: 3.11.7
@@ -107,6 +107,11 @@ base_config:
     horizon: 6
     free_durations: true
     timing: null
+    cadence:
+    - 1.0
+    - 0.85
+    - 0.7
+    - 0.55
     energy_axes:
     - 1.0
     - 1.0
@@ -129,7 +134,7 @@ base_config:
     foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
-    swing_speed_max: 1.8
+    swing_speed_max: 3.2
     leg_clearance: 0.02
     pendulum_length:
     - 0.48
