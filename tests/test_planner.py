@@ -250,3 +250,50 @@ def test_plan_only_rollout_walks_from_the_trials_start_state(planner):
     ends = np.array([p.current.end()[0] for p in plans])
     assert ends[-1, 0] >= 1.5
     assert np.all(np.abs(ends[:, 1]) < 0.25), "the CoM sways about the path (crawl: ~0.13 m)"
+
+
+def test_a_swing_whose_region_is_all_gap_is_searched_in_the_hole_region():
+    """planner.hole_region: a rule point in the middle of a 40 cm gap has no solid cell in the
+    34 x 28 cm region (the search's best is a hole); searched again in the 54 x 28 cm hole
+    region, its foothold lands on solid ground past an edge, and only that swing's CMA-ES box
+    widens. A rule point on solid ground keeps its search and its box."""
+    _cfg, robot, hm, _cm, pl, gait = setup("gap", "coupled", 0, "terrain.gap_width=0.40",
+                                           "planner.hole_region=[0.54,0.28]")
+    st = start_state(robot, hm, gait, pl.stability_margin)
+    pb = pl._problem(st, None, None, None, 1.0)
+    lay = pb.layout
+    sw = np.flatnonzero(lay.df_idx[:, 0] >= 0)[:2]
+    x_mid = float(_cfg.terrain.gap_x) + 0.20  # the gap's middle
+    rule = np.array([[x_mid, 0.3], [0.3, 0.3]])  # in the gap; on the start platform
+    assert hm.is_hole(rule[:1, 0], rule[:1, 1]).all() and not hm.is_hole(rule[1:, 0],
+                                                                         rule[1:, 1]).any()
+    from locoplan.planning import costs
+    p = pl.params
+    off = costs.best_offsets(pl.cm, hm, rule, p.bounds.foothold, p.foothold_search_step,
+                             p.terrain_threshold, p.terrain_gain)
+    cells = rule + off
+    assert hm.is_hole(cells[:1, 0], cells[:1, 1]).all()  # no solid cell within 17 cm
+    off2, lay2 = pl._search_past_holes(lay, sw, rule, off, None)
+    landed = rule + off2
+    assert not hm.is_hole(landed[:, 0], landed[:, 1]).any()
+    assert abs(off2[0, 0]) > p.bounds.foothold[0] / 2  # beyond the paper's region
+    assert abs(off2[0, 0]) <= p.hole_region[0] / 2 + 1e-9
+    np.testing.assert_array_equal(off2[1], off[1])  # the solid one keeps its cell
+    np.testing.assert_allclose(lay2.hi[lay.df_idx[sw[0]]], np.asarray(p.hole_region) / 2)
+    np.testing.assert_array_equal(lay2.hi[lay.df_idx[sw[1]]], lay.hi[lay.df_idx[sw[1]]])
+    mask = np.ones(lay.n, bool)
+    mask[lay.df_idx[sw[0]]] = False
+    np.testing.assert_array_equal(lay2.lo[mask], lay.lo[mask])
+
+
+@pytest.mark.slow
+def test_the_hole_region_changes_no_plan_on_a_terrain_without_holes():
+    """On stairs (no hole anywhere) the plans with and without planner.hole_region are the same
+    bits: it acts only where the paper's region holds no solid cell."""
+    plans = []
+    for extra in (("planner.hole_region=null",), ()):
+        cfg = compose_config(["terrain=stairs", "planner=coupled", "seed=0",
+                              "terrain.goal_x=1.2", *extra])
+        got, _ = rollout_plans(cfg)
+        plans.append([(p.current.com0.tolist(), p.current.t_end) for p in got])
+    assert plans[0] == plans[1]

@@ -19,6 +19,11 @@ bounds:
   cop_shift: [0.3, 0.3]  # [m] half-widths of the box of each phase's CoP variable: the shift dp, or
                          # with cop_variables=dcm the DCM end offset (our choice)
   foothold: [0.34, 0.28]   # [m] foothold region x, y (paper: 34 x 28 cm for the coupled planner)
+hole_region: [0.54, 0.28] # [m] x, y sizes of the region searched, and of the CMA-ES box, for a
+                          # swing whose foothold region holds no solid cell (a gap's middle; the
+                          # refinement search); null: never. Ours, beyond the paper (its gaps were
+                          # 25 cm at most): 54 cm reaches past a 45 cm gap from a rule point in
+                          # its middle; the region term still prices the excess softly
 foothold_rule: command   # where a swing foot lands before its shift df: 'command' = CoM at the
                          # phase end + nominal offset + half the stance travel at the commanded
                          # speed (the velocity command x half the time until that leg swings

@@ -5,3 +5,4 @@ defaults:
   - _self_
 bounds:
   foothold: [0.20, 0.235]
+hole_region: null        # the baseline has no larger region past a gap: neither does this ablation

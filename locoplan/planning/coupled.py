@@ -486,17 +486,48 @@ class CoupledPlanner:
         R = rot2(pb.state.yaw)
         rule = fh - pb.u0[layout.df_idx[sw]] @ R.T  # the guess's foothold rule points
         p = self.params
+        extra = self._kinematic_score(layout, list(sw), traj.com_end[0], traj.feet[0],
+                                      traj.T[0], R)
         off = costs.best_offsets(self.cm, self.hm, rule, p.bounds.foothold,
                                  p.foothold_search_step, p.terrain_threshold, p.terrain_gain,
-                                 extra=self._kinematic_score(layout, list(sw), traj.com_end[0],
-                                                             traj.feet[0], traj.T[0], R))
+                                 extra=extra)
+        if p.hole_region is not None:
+            off, layout = self._search_past_holes(layout, sw, rule, off, extra)
         u0 = pb.u0.copy()
         u0[layout.df_idx[sw]] = off @ R
         anchors = None
         if self.params.foothold_frame == "reference":
             anchors = np.full((layout.horizon, 2), np.nan)
             anchors[sw] = rule
-        return replace(pb, u0=u0, anchors=anchors)
+        return replace(pb, layout=layout, u0=u0, anchors=anchors)
+
+    def _search_past_holes(self, layout: Layout, sw: NDArray, rule: NDArray, off: NDArray,
+                           extra) -> tuple[NDArray, Layout]:
+        """planner.hole_region: a swing whose foothold region holds no solid cell (the search's
+        best is a hole: a gap's middle) is searched again in the larger hole_region around the
+        same rule point, and its foothold box, the CMA-ES bounds of its shift, widened to it.
+        The ``region`` term still measures the shift against the foothold region: a landing
+        past a gap costs its excess softly, a foot in the gap costs ``holes``. Swings with a
+        solid cell keep their search and box, so a terrain without holes plans as without it."""
+        p = self.params
+        assert p.hole_region is not None
+        cells = rule + off
+        empty = np.flatnonzero(self.hm.is_hole(cells[:, 0], cells[:, 1])
+                               | ~self.hm.contains(cells[:, 0], cells[:, 1]))
+        if empty.size == 0:
+            return off, layout
+        sub = None if extra is None else (lambda k, X, Y: extra(int(empty[k]), X, Y))
+        off = off.copy()
+        off[empty] = costs.best_offsets(self.cm, self.hm, rule[empty], p.hole_region,
+                                        p.foothold_search_step, p.terrain_threshold,
+                                        p.terrain_gain, extra=sub)
+        lo, hi = layout.lo.copy(), layout.hi.copy()
+        half = np.asarray(p.hole_region, float) / 2
+        for k in empty:
+            idx = layout.df_idx[sw[k]]
+            lo[idx] = np.minimum(lo[idx], -half)
+            hi[idx] = np.maximum(hi[idx], half)
+        return off, replace(layout, lo=lo, hi=hi)
 
     def warm_guess(self, pb: Problem) -> Problem:
         """The previous solution shifted by one phase (its first phase was executed)."""

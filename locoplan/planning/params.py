@@ -44,7 +44,7 @@ KEYS = ("name", "horizon", "free_durations", "timing", "cadence", "energy_axes",
         "stability_samples", "bounds", "foothold_rule", "foothold_frame", "lateral_from_path",
         "foothold_search_step", "swing_speed_max", "leg_clearance", "pendulum_length",
         "terrain_threshold", "terrain_gain", "warm_start", "cop_variables", "free_start_cop",
-        "weights", "cma")
+        "weights", "cma", "hole_region")
 """The keys of the group (configs/planner/coupled.yaml's comments say what each is)."""
 
 BOUNDS = ("swing_T", "stance_T", "cop_shift", "foothold")
@@ -79,6 +79,9 @@ class CoupledParams:
     weights: Mapping[str, float]  # cost term (costs.TERMS) -> weight >= 0; absent: 0
     cma: CMASettings  # popsize >= 2, sigma0 > 0, max_iter >= 0, patience >= 1, tol_rel >= 0
     sigma_groups: Mapping[str, float]  # SIGMA_GROUPS -> multiplier of sigma0 > 0 (cma.*)
+    # [m] (x, y) sizes > 0 of the region searched for a swing whose foothold region holds no
+    # solid cell (a gap's middle); None: never (absent in the config is None)
+    hole_region: tuple[float, float] | None = None
 
     @classmethod
     def from_config(cls, pc: Any) -> CoupledParams:
@@ -137,6 +140,8 @@ class CoupledParams:
             cop_variables=k.choice("cop_variables", COP_VARIABLES),
             free_start_cop=k.flag("free_start_cop"),
             weights=weights, cma=settings, sigma_groups=sigma_groups,
+            hole_region=(None if pc.get("hole_region") is None
+                         else k.pair("hole_region", " [m] (x, y sizes) or null")),
         )
 
 
