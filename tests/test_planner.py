@@ -288,12 +288,22 @@ def test_a_swing_whose_region_is_all_gap_is_searched_in_the_hole_region():
 
 @pytest.mark.slow
 def test_the_hole_region_changes_no_plan_on_a_terrain_without_holes():
-    """On stairs (no hole anywhere) the plans with and without planner.hole_region are the same
-    bits: it acts only where the paper's region holds no solid cell."""
-    plans = []
-    for extra in (("planner.hole_region=null",), ()):
-        cfg = compose_config(["terrain=stairs", "planner=coupled", "seed=0",
-                              "terrain.goal_x=1.2", *extra])
-        got, _ = rollout_plans(cfg)
-        plans.append([(p.current.com0.tolist(), p.current.t_end) for p in got])
-    assert plans[0] == plans[1]
+    """On stairs (no hole anywhere) the plans with planner.hole_region (the default) and without
+    it are the same bits: it acts only where the paper's region holds no solid cell."""
+    cfg = compose_config(["terrain=stairs", "planner=coupled", "seed=0"])
+    runs = []
+    for hole_region in (cfg.planner.hole_region, None):
+        robot, hm, _cm, pl, gait, _rng = build(cfg)
+        pl.params = replace(pl.params, hole_region=None if hole_region is None
+                            else tuple(hole_region))
+        st = start_state(robot, hm, gait, pl.stability_margin)
+        got = []
+        for _ in range(14):  # two cycles and more: the first riser's footholds
+            plan = pl.plan(st)
+            got.append((plan.current.com0.tolist(), plan.current.t_end,
+                        [np.asarray(ph.foothold).tolist() for ph in plan.phases
+                         if ph.foothold is not None]))
+            st = replace(plan.next_state(), lateral_ref=float(hm.start[1]))
+        runs.append(got)
+    assert max(fh[0] for fh in runs[0][-1][2]) > 0.8  # footholds on the first step (x 0.8)
+    assert runs[0] == runs[1]
