@@ -252,6 +252,11 @@ def _apply_values(base: DictConfig, value_ov: Sequence[str]) -> DictConfig | Non
     return cfg
 
 
+NULLABLE_LISTS = frozenset({"planner.hole_region"})
+"""Keys whose default is a list and which null switches off (an override may set them to null;
+a null where a list is required elsewhere is refused here, before a trial can trip on it)."""
+
+
 def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True,
                    cache: ComposeCache | None = None) -> DictConfig:
     """Compose ``configs/config.yaml`` with Hydra overrides such as ``terrain=flat seed=3``.
@@ -287,7 +292,7 @@ def compose_config(overrides: Sequence[str] = (), *, terrain_file: bool = True,
         if old is None or o.startswith(("+", "~")):
             continue
         ko, kn = _kind(old), _kind(new)
-        if ko != kn and not (ko == "number" and kn == "null"):
+        if ko != kn and not (kn == "null" and (ko == "number" or key in NULLABLE_LISTS)):
             raise ConfigError(f"override '{o}'", f"expected a {ko} like the default {old!r}")
     OmegaConf.resolve(cfg)
     _check_seeds(cfg, overrides)

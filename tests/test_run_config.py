@@ -66,6 +66,14 @@ def test_scoring_null_is_a_limit_that_never_ends_a_trial_and_a_margin_of_0():
     assert ScoringParams.from_config(OmegaConf.create({"sim": {}})) == ScoringParams()
 
 
+def test_the_hole_region_is_switched_off_by_null():
+    from locoplan.planning.params import CoupledParams
+    on = CoupledParams.from_config(compose_config(["terrain=flat"]).planner)
+    off = CoupledParams.from_config(compose_config(["terrain=flat",
+                                                    "planner.hole_region=null"]).planner)
+    assert on.hole_region == (0.54, 0.28) and off.hole_region is None
+
+
 def test_the_simulators_parameters_are_the_configs_values():
     cfg = compose_config(["terrain=flat", "sim.dt=0.002", "sim.terrain_geoms=false"])
     p, _ = check_run_config(cfg)
@@ -224,6 +232,11 @@ COUPLED_BAD = [  # one per kind of fault, and each kind of key
     ("planner.cadence=[]", "planner.cadence []: expected a non-empty list of numbers > 0"),
     ("planner.cadence=[1.0,0]", "planner.cadence [1.0, 0]: expected a non-empty list of numbers"),
     ("planner.cadence=0.7", "override 'planner.cadence=0.7': expected a list like the default"),
+    ("planner.hole_region=[0.54,0]", "planner.hole_region [0.54, 0]: expected a list of 2 "
+                                     "numbers > 0 [m] (x, y sizes) or null"),
+    ("planner.hole_region=0.5", "override 'planner.hole_region=0.5': expected a list like the "
+                                "default"),
+    ("gait.sequence=null", "override 'gait.sequence=null': expected a list like the default"),
     ("planner.leg_clearance=-0.01", "planner.leg_clearance -0.01: expected a number >= 0 [m]"),
     ("planner.terrain_threshold=-1", "planner.terrain_threshold -1: expected a number >= 0"),
     ("planner.terrain_gain=inf", "planner.terrain_gain: expected a finite number, got inf"),
