@@ -1,5 +1,5 @@
 name: ablation_stones12
-started: '2026-12-25T04:42:15+00:00'
+started: '2026-12-25T07:24:47+00:00'
 overrides:
 - planner=coupled_guess,coupled_fixed_T,coupled_small_box,coupled,decoupled,decoupled_v1
 - terrain=stepping_stones
@@ -26,7 +26,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: b64974ed7c39650b3970005f34f07fd834ec2b7d
+  commit: 0e0fcaba750f6b97df5a661a128cdcf18d6e2b08
   dirty: false
 versions:
   python: 3.11.7
@@ -139,6 +139,9 @@ base_config:
       foothold:
       - 0.34
       - 0.28
+    hole_region:
+    - 0.54
+    - 0.28
     foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
