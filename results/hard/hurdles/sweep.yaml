@@ -1,5 +1,5 @@
 name: hard_hurdles
-started: '2026-12-25T05:50:22+00:00'
+started: '2026-12-25T07:38:54+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=hurdle
@@ -25,7 +25,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: b64974ed7c39650b3970005f34f07fd834ec2b7d
+  commit: 0e0fcaba750f6b97df5a661a128cdcf18d6e2b08
   dirty: false
 versions:
   python: 3.11.7
@@ -128,6 +128,9 @@ base_config:
       foothold:
       - 0.34
       - 0.28
+    hole_region:
+    - 0.54
+    - 0.28
     foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
@@ -299,4 +302,13 @@ base_config:
     footprint:
       tolerance: 0.01
       edge_step: 0.05
-previous_runs: []
+previous_runs:
+- started: '2026-12-25T05:50:22+00:00'
+  overrides:
+  - planner=coupled,decoupled
+  - terrain=hurdle
+  - terrain.height=0.10,0.20,0.25
+  seeds: 20
+  git:
+    commit: b64974ed7c39650b3970005f34f07fd834ec2b7d
+    dirty: false
