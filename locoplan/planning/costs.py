@@ -162,6 +162,11 @@ HOLE_SEARCH_PENALTY = 1e3
 """Added to a hole's score in the foothold grid search: any solid cell beats every hole."""
 
 
+def off_ground(heightmap, X: NDArray, Y: NDArray) -> NDArray:
+    """Where (X, Y) [m] is no foothold: a hole, or off the map (bool, X's shape)."""
+    return heightmap.is_hole(X, Y) | ~heightmap.contains(X, Y)
+
+
 def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float], step: float,
                  threshold: float = 0.8, gain: float = 1.0, pull: float = 0.1,
                  extra=None) -> NDArray:
@@ -180,7 +185,7 @@ def best_offsets(costmap, heightmap, nominal: NDArray, size: tuple[float, float]
     ox, oy = (a.ravel() for a in np.meshgrid(gx, gy))
     X = nominal[:, 0:1] + ox[None, :]
     Y = nominal[:, 1:2] + oy[None, :]
-    hole = heightmap.is_hole(X, Y) | ~heightmap.contains(X, Y)
+    hole = off_ground(heightmap, X, Y)
     score = (terrain_each(costmap.cost(X, Y), hole, threshold, gain)
              + HOLE_SEARCH_PENALTY * hole
              + pull * ((ox / hx) ** 2 + (oy / hy) ** 2)[None, :])

@@ -433,25 +433,22 @@ class CoupledPlanner:
         choice, CMA-ES then moves each duration from there. (Choosing before the second
         foothold search, :meth:`refine_footholds`, halves the guess's cost, but crossed the 40
         cm gap in 7 of 20 seeds instead of 14 and the 14 cm stairs in 12 instead of 18.)"""
-        scales = self.params.cadence
         searched = feet_seq is None and self.free_df  # the footholds are the guess's own
         refine = searched and self.params.cop_variables == "dcm"
-        if len(scales) == 1:
-            pb = self._problem(state, feet_seq, fixed_footholds, first, scales[0])
+
+        def guess(cadence: float) -> Problem:
+            pb = self._problem(state, feet_seq, fixed_footholds, first, cadence)
             return self.refine_footholds(pb) if refine else pb
+
+        scales = self.params.cadence
+        if len(scales) == 1:
+            return guess(scales[0])
         from locoplan.planning import kernel
 
-        best: tuple[float, Problem] | None = None
-        for c in scales:
-            pb = self._problem(state, feet_seq, fixed_footholds, first, c)
-            if refine:
-                pb = self.refine_footholds(pb)
-            f = float(kernel.objective(pb.u0[None, :], np.zeros(1),
-                                       self.kernel_problem(pb))[0][0])
-            if best is None or f < best[0]:
-                best = (f, pb)
-        assert best is not None
-        return best[1]
+        def cost(pb: Problem) -> float:
+            return float(kernel.objective(pb.u0[None, :], np.zeros(1),
+                                          self.kernel_problem(pb))[0][0])
+        return min((guess(c) for c in scales), key=cost)  # the first of equals, as before
 
     def _problem(self, state: PlanState, feet_seq, fixed_footholds, first: bool | None,
                  cadence: float) -> Problem:
@@ -512,8 +509,7 @@ class CoupledPlanner:
         p = self.params
         assert p.hole_region is not None
         cells = rule + off
-        empty = np.flatnonzero(self.hm.is_hole(cells[:, 0], cells[:, 1])
-                               | ~self.hm.contains(cells[:, 0], cells[:, 1]))
+        empty = np.flatnonzero(costs.off_ground(self.hm, cells[:, 0], cells[:, 1]))
         if empty.size == 0:
             return off, layout
         sub = None if extra is None else (lambda k, X, Y: extra(int(empty[k]), X, Y))

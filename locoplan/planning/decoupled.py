@@ -31,6 +31,7 @@ from dataclasses import replace
 import numpy as np
 
 from locoplan.control.params import ControllerParams
+from locoplan.errors import ConfigError
 from locoplan.planning import costs
 from locoplan.planning.coupled import CoupledPlanner, Problem
 from locoplan.planning.horizon import rot2
@@ -45,8 +46,6 @@ class DecoupledPlanner(CoupledPlanner):
                  rng: np.random.Generator, *, controller: ControllerParams):
         # footholds and timing are fixed before the CoM is planned
         if len(params.cadence) != 1:
-            from locoplan.errors import ConfigError
-
             raise ConfigError(f"planner.cadence {list(params.cadence)}",
                               "expected one scale: a decoupled planner fixes its timing first")
         super().__init__(params, robot, heightmap, costmap, gait, rng, controller=controller,
