@@ -202,3 +202,37 @@ def test_hfe_excess_and_knee_without_trigonometry_match_the_angle():
                                              abs=1e-12)
             inside += ex == 0.0
     assert 0 < inside < 4 * len(u)  # both paths ran
+
+
+@pytest.mark.parametrize("terrain", ["stairs", "gap", "hurdle"])
+def test_compiled_foothold_checks_match_numpy(terrain):
+    """The initial guess's foothold search scores its cells with kernel.foothold_checks; the
+    numpy HorizonModel.foothold_checks is its reference: the same dip and next-swing excess, to
+    rounding, for every leg over a grid of cells around the nominal feet (cells before and on
+    risers, edges and holes, so both terms are non-zero somewhere)."""
+    cfg = compose_config([f"terrain={terrain}"])
+    robot, hm, _cm, planner, gait, _ = build(cfg)
+    model = planner.model
+    R = np.eye(2)
+    params, hips, grid = planner.kernel_model(R, 0.0)
+    grids = planner.kernel_grids()
+    obstacle_x = {"stairs": 0.8, "gap": 0.8, "hurdle": 0.8}[terrain]
+    dips, nexts = [], []
+    for com_x in (obstacle_x - 0.6, obstacle_x - 0.35, obstacle_x - 0.1):
+        com = np.array([com_x, 0.0])
+        feet = np.array([[com_x + robot.nominal_feet[leg][0], robot.nominal_feet[leg][1],
+                          0.0] for leg in ("lf", "lh", "rh", "rf")])
+        feet[:, 2] = hm.height(feet[:, 0], feet[:, 1])
+        for i in range(4):
+            gx, gy = np.meshgrid(np.arange(-0.2, 0.21, 0.02), np.arange(-0.1, 0.11, 0.04))
+            X, Y = feet[i, 0] + gx.ravel(), feet[i, 1] + gy.ravel()
+            cells = np.column_stack([X, Y, hm.height(X, Y)])
+            dip_n, nxt_n = model.foothold_checks(i, cells, com, feet, 0.45, 1.05, R)
+            dip_k, nxt_k = kernel.foothold_checks(i, cells, com, feet, 0.45, 1.05, R, grids,
+                                                  grid, hips, params)
+            np.testing.assert_allclose(dip_k, dip_n, rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(nxt_k, nxt_n, rtol=1e-9, atol=1e-12)
+            dips.append(dip_n)
+            nexts.append(nxt_n)
+    assert (np.concatenate(dips) > 0).any() and (np.concatenate(nexts) > 0).any()
+    assert (np.concatenate(dips) == 0).any()

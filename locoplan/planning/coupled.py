@@ -176,26 +176,18 @@ class CoupledPlanner:
             self._grid_cache = (src, grids)
         return grids
 
-    def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
-        """The compiled objective's view of pb (planning/kernel.py): the same model and terms."""
+    def kernel_model(self, R: NDArray, lateral_ref: float) -> tuple[NDArray, NDArray, NDArray]:
+        """The compiled kernel's (params, hips, grid) (kernel.KernelProblem's) for heading R
+        (2, 2) and the commanded lateral line lateral_ref [m]: the model's scalars, the hips
+        and the map's frame."""
         from locoplan.planning import kernel
 
-        layout, state, model, hm = pb.layout, pb.state, self.model, self.hm
-        H = layout.horizon
-        R = rot2(state.yaw)
-        swing = np.array([-1 if leg is None else CCW.index(leg) for leg in layout.swing_leg])
-        support = np.full((H, 4), -1)
-        for j, leg in enumerate(layout.swing_leg):
-            sup = model.support[leg]
-            support[j, :len(sup)] = sup
-        nan2 = np.full((H, 2), np.nan)
-        g = self.gait
+        model, hm, g, p = self.model, self.hm, self.gait, self.params
         v_des = R[:, 0] * g.velocity
         params = np.zeros(kernel.N_PARAMS)
-        p = self.params
         params[:16] = [model.h_nom, g.velocity, v_des[0], v_des[1], p.terrain_threshold,
                        p.terrain_gain, p.stability_margin, *p.pendulum_length,
-                       g.n_phases, state.lateral_ref, *model.half_region, *model.energy_axes,
+                       g.n_phases, lateral_ref, *model.half_region, *model.energy_axes,
                        p.swing_speed_max]
         params[16] = g.step_height
         params[17] = model.leg_reach
@@ -212,6 +204,26 @@ class CoupledPlanner:
         params[35] = model.follow
         params[36] = sw.noise_sigmas * hm.noise_std
         hole = np.nan if hm.hole_below is None else float(hm.hole_below)
+        grid = np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max, hole,
+                         0.0])
+        hips = np.ascontiguousarray(np.column_stack(
+            [model.hips_rel, model.hfe_lo, model.hfe_hi, model.knee_sign]))
+        return params, hips, grid
+
+    def kernel_problem(self, pb: Problem) -> kernel.KernelProblem:
+        """The compiled objective's view of pb (planning/kernel.py): the same model and terms."""
+        from locoplan.planning import kernel
+
+        layout, state, model = pb.layout, pb.state, self.model
+        H = layout.horizon
+        R = rot2(state.yaw)
+        swing = np.array([-1 if leg is None else CCW.index(leg) for leg in layout.swing_leg])
+        support = np.full((H, 4), -1)
+        for j, leg in enumerate(layout.swing_leg):
+            sup = model.support[leg]
+            support[j, :len(sup)] = sup
+        nan2 = np.full((H, 2), np.nan)
+        params, hips, grid = self.kernel_model(R, state.lateral_ref)
         i64 = np.int64
         z, zfoot, zleg, cost, tiles = self.kernel_grids()
         return kernel.KernelProblem(
@@ -232,11 +244,7 @@ class CoupledPlanner:
             anchors=nan2 if pb.anchors is None else np.ascontiguousarray(pb.anchors, float),
             samples=model.s.astype(float), z=z, zfoot=zfoot, zleg=zleg, zleg_tiles=tiles,
             cost=cost,
-            grid=np.array([hm.origin[0], hm.origin[1], hm.resolution, hm.x_max, hm.y_max,
-                           hole, 0.0]),
-            hips=np.ascontiguousarray(np.column_stack(
-                [model.hips_rel, model.hfe_lo, model.hfe_hi, model.knee_sign])),
-            params=params,
+            grid=grid, hips=hips, params=params,
             weights=np.array([self.params.weights.get(k, 0.0) for k in kernel.TERMS]),
             flags=np.array([pb.xi_ref is not None, pb.fixed_footholds is not None,
                             pb.anchors is not None, model.rule_code, model.lateral_from_path],
@@ -334,13 +342,19 @@ class CoupledPlanner:
         if w_dip <= 0 and w_next <= 0:
             return None
         mean_cycle = float(np.mean(T)) * self.gait.n_phases
+        from locoplan.planning import kernel
+
+        # compiled (kernel.foothold_checks, HorizonModel.foothold_checks's arithmetic): in
+        # numpy these checks were about half of a replan's time
+        grids = self.kernel_grids()
+        params, hips, grid = self.kernel_model(R, 0.0)
 
         def score(k: int, X: NDArray, Y: NDArray) -> NDArray:
             j = sw[k]
             cells = np.column_stack([X, Y, self.hm.height(X, Y)])
-            dip, nxt = self.model.foothold_checks(CCW.index(layout.swing_leg[j]), cells,
-                                                  coms[j], feet[j], float(T[j]),
-                                                  mean_cycle - float(T[j]), R)
+            dip, nxt = kernel.foothold_checks(CCW.index(layout.swing_leg[j]), cells, coms[j],
+                                              feet[j], float(T[j]), mean_cycle - float(T[j]),
+                                              R, grids, grid, hips, params)
             return w_dip * dip + w_next * nxt
         return score
 

@@ -702,6 +702,83 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
         out[c, 14] = e_next
 
 
+@njit(cache=True)
+def _foothold_checks(i, cells, com, feet0, T, stance_time, R, z, zfoot, zleg, ztiles, grid, hips,
+                     lims, params, dip, nxt):
+    """horizon.HorizonModel.foothold_checks, cell by cell: leg i landing on each contact point
+    cells (G, 3), the CoM at com (2,), the other feet as in feet0 (4, 3) (CCW); its dip into the
+    terrain there (dip (G,)) and its next swing's HFE excess plus dip (nxt (G,)), from the same
+    helpers as the objective's 'clearance' and 'next_swing' terms."""
+    x0g, y0g, res, xmax, ymax, hole_below = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]
+    has_hole = not math.isnan(hole_below)
+    h_nom, v_cmd, step_h = params[_P_HNOM], params[_P_VCMD], params[_P_STEP]
+    hfe, l1, l2 = params[_P_HFE], params[_P_THIGH], params[_P_SHANK]
+    footr, rs, rt, legm = params[_P_FOOTR], params[_P_RSHANK], params[_P_RTHIGH], params[_P_LEGM]
+    follow = params[_P_FOLLOW]
+    hdx, hdy = R[0, 0], R[1, 0]
+    feet = feet0.copy()
+    gbuf = np.empty(_NS)
+    lead_l = v_cmd * stance_time
+    adv = lead_l + v_cmd * T
+    clx, cly = com[0] + lead_l * hdx, com[1] + lead_l * hdy
+    cdx, cdy = clx + v_cmd * T * hdx, cly + v_cmd * T * hdy
+    for g in range(cells.shape[0]):
+        fx, fy, fz = cells[g, 0], cells[g, 1], cells[g, 2]
+        feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
+        # the leg landed, the trunk on the four feet's plane (stance_frame)
+        mx, my, mz, a, b = _plane(feet, _ALL4)
+        ground, pitch = _ground(mx, my, mz, a, b, com[0], com[1]), follow * math.atan(
+            a * hdx + b * hdy)
+        u, w, dz = _trunk_rel(fx, fy, fz, com[0], com[1], ground, pitch, hips[i, 0], hips[i, 1],
+                              hips[i, 2], h_nom, R)
+        rho = math.sqrt(w * w + dz * dz)
+        r = max(rho - hfe, 0.0)
+        _, uk, rk = _hfe(u, r, math.sqrt(u * u + r * r), l1, l2, hips, lims, i)
+        dip[g] = _dip(fx, fy, fz + footr, u, r, rho, dz, uk, rk, hdx, hdy, pitch, zleg, ztiles,
+                      x0g, y0g, res, rs, rt, legm)
+        # its next swing, one stride on at the commanded speed (HorizonModel._next_swing)
+        nx_, ny_ = fx + adv * hdx, fy + adv * hdy
+        nz_ = _bilinear(z, x0g, y0g, res, nx_, ny_)
+        if (has_hole and nz_ < hole_below) or not (
+                x0g - 1e-9 <= nx_ <= xmax + 1e-9 and y0g - 1e-9 <= ny_ <= ymax + 1e-9):
+            nz_ = fz
+        apex2, sap2 = _swing_shape(fx, fy, fz, nx_, ny_, nz_, zfoot, x0g, y0g, res, step_h,
+                                   params[_P_APEX + i], params, gbuf)
+        g_l, p_l = _ground(mx, my, mz, a, b, clx, cly), pitch
+        feet[i, 0], feet[i, 1], feet[i, 2] = nx_, ny_, nz_
+        g_d, p_d = _frame(feet, cdx, cdy, hdx, hdy, follow)
+        h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx, cdy, g_l,
+                               p_l, g_d, p_d, hips, lims, i, R, h_nom, hfe, l1, l2, True, zleg,
+                               ztiles, x0g, y0g, res, footr, rs, rt, legm, 4)
+        uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0], hips[i, 1],
+                                 hips[i, 2], h_nom, R)
+        rho = math.sqrt(ww * ww + ddz * ddz)
+        rr = max(rho - hfe, 0.0)
+        ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims, i)
+        nxt[g] = h2 + d2 + ex + _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy,
+                                     p_l, zleg, ztiles, x0g, y0g, res, rs, rt, legm)
+        feet[i, 0], feet[i, 1], feet[i, 2] = feet0[i, 0], feet0[i, 1], feet0[i, 2]
+
+
+def foothold_checks(i: int, cells: NDArray, com: NDArray, feet: NDArray, T: float,
+                    stance_time: float, R: NDArray, grids: tuple[NDArray, ...], grid: NDArray,
+                    hips: NDArray, params: NDArray) -> tuple[NDArray, NDArray]:
+    """Compiled :meth:`HorizonModel.foothold_checks
+    <locoplan.planning.horizon.HorizonModel.foothold_checks>` (the initial guess's foothold
+    search, most of a replan's time in numpy): (dip, next swing) (G,) [m] of leg i (CCW index)
+    landing on each contact point cells (G, 3) [m]. grids: (z, zfoot, zleg, cost, zleg tiles)
+    as CoupledPlanner.kernel_grids; grid, hips, params as in a KernelProblem (the state's
+    entries of params are not read)."""
+    cells = np.ascontiguousarray(cells, dtype=np.float64)
+    dip, nxt = np.empty(len(cells)), np.empty(len(cells))
+    z, zfoot, zleg, _cost, tiles = grids
+    _foothold_checks(int(i), cells, np.ascontiguousarray(com, dtype=np.float64),
+                     np.ascontiguousarray(feet, dtype=np.float64), float(T), float(stance_time),
+                     np.ascontiguousarray(R, dtype=np.float64), z, zfoot, zleg, tiles, grid,
+                     hips, _range_sectors(hips), params, dip, nxt)
+    return dip, nxt
+
+
 def warm_problem(horizon: int = 6) -> KernelProblem:
     """A small problem of KernelProblem's exact argument types (the planner's: int64 indices,
     C-contiguous float64 arrays), so that one :func:`objective` call on it loads the compiled

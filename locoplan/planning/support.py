@@ -57,22 +57,25 @@ def shrink(poly: NDArray, margin: float) -> NDArray:
 
 
 def _clip_halfplane(poly: NDArray, line: NDArray) -> NDArray:
-    a, b, c = line
+    # on Python floats: the same IEEE arithmetic, in the same order, as on numpy scalars (the
+    # same bits), without numpy's per-scalar overhead (this loop was ~10 % of a replan)
     if len(poly) == 0:
         return poly
+    a, b, c = (float(v) for v in line)
+    pts = poly.tolist()
     res = []
-    s = poly[-1]
-    ds = a * s[0] + b * s[1] + c
-    for e in poly:
-        de = a * e[0] + b * e[1] + c
+    sx, sy = pts[-1]
+    ds = a * sx + b * sy + c
+    for ex, ey in pts:
+        de = a * ex + b * ey + c
         if de >= 0:
             if ds < 0:
-                res.append(s + (e - s) * ds / (ds - de))
-            res.append(e)
+                res.append((sx + (ex - sx) * ds / (ds - de), sy + (ey - sy) * ds / (ds - de)))
+            res.append((ex, ey))
         elif ds >= 0:
-            res.append(s + (e - s) * ds / (ds - de))
-        s, ds = e, de
-    return _dedupe(np.array(res).reshape(-1, 2))
+            res.append((sx + (ex - sx) * ds / (ds - de), sy + (ey - sy) * ds / (ds - de)))
+        sx, sy, ds = ex, ey, de
+    return _dedupe(np.array(res, dtype=float).reshape(-1, 2))
 
 
 def _dedupe(poly: NDArray, tol: float = 1e-9) -> NDArray:
