@@ -211,7 +211,7 @@ def test_compiled_foothold_checks_match_numpy(terrain):
     rounding, for every leg over a grid of cells around the nominal feet (cells before and on
     risers, edges and holes, so both terms are non-zero somewhere)."""
     cfg = compose_config([f"terrain={terrain}"])
-    robot, hm, _cm, planner, gait, _ = build(cfg)
+    robot, hm, _cm, planner, _gait, _ = build(cfg)
     model = planner.model
     R = np.eye(2)
     params, hips, grid = planner.kernel_model(R, 0.0)
