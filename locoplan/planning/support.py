@@ -7,6 +7,8 @@ section 4: l(F)^T [p; 1] > 0).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -21,13 +23,17 @@ def ccw(points: NDArray) -> NDArray:
 
 def edge_lines(poly: NDArray) -> NDArray:
     """(n, 3) normalized edge lines of a ccw polygon; positive inside."""
-    p = np.asarray(poly, dtype=float)
-    q = np.roll(p, -1, axis=0)
-    d = q - p
-    n = np.stack([-d[:, 1], d[:, 0]], axis=1)
-    n /= np.linalg.norm(n, axis=1, keepdims=True) + 1e-12
-    c = -(n * p).sum(axis=1)
-    return np.concatenate([n, c[:, None]], axis=1)
+    # on Python floats, numpy's arithmetic in its order (the norm of (-dy, dx) is
+    # sqrt(dy * dy + dx * dx), then +1e-12): the same bits without per-call overhead
+    pts = np.asarray(poly, dtype=float).tolist()
+    out = []
+    for k, (px, py) in enumerate(pts):
+        qx, qy = pts[(k + 1) % len(pts)]
+        dx, dy = qx - px, qy - py
+        norm = math.sqrt(dy * dy + dx * dx) + 1e-12
+        nx, ny = -dy / norm, dx / norm
+        out.append((nx, ny, -(nx * px + ny * py)))
+    return np.array(out, dtype=float).reshape(-1, 3)
 
 
 def signed_distance(lines: NDArray, pts: NDArray) -> NDArray:
@@ -82,7 +88,9 @@ def _dedupe(poly: NDArray, tol: float = 1e-9) -> NDArray:
     """Drop vertices that repeat their predecessor (cyclically)."""
     if len(poly) < 2:
         return poly
-    keep = np.linalg.norm(poly - np.roll(poly, 1, axis=0), axis=1) > tol
+    pts = poly.tolist()
+    keep = [math.sqrt((x - pts[k - 1][0]) ** 2 + (y - pts[k - 1][1]) ** 2) > tol
+            for k, (x, y) in enumerate(pts)]
     return poly[keep]
 
 
