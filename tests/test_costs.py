@@ -96,3 +96,25 @@ def test_best_offsets_finds_the_stone_and_prefers_the_nominal():
     end = nominal + off
     assert np.all(np.abs(end[:, 0] - 1.0) < 0.1) and np.all(np.abs(end[:, 1]) < 0.1)
     np.testing.assert_allclose(off[1], [0.0, 0.0], atol=1e-9)  # already on the stone
+
+
+def test_polygon_helpers_on_floats_are_numpys_arithmetic_bit_for_bit():
+    """support.edge_lines and the clipping's duplicate-vertex test run on Python floats for
+    speed; numpy's vectorized formulas (written out here) are their reference, bit for bit, on
+    random polygons with repeated vertices among them; and a clip of two known squares."""
+    rng = np.random.default_rng(3)
+    for _ in range(2000):
+        P = rng.normal(0.0, 0.4, (int(rng.integers(3, 9)), 2))
+        if rng.random() < 0.3:
+            P[1] = P[0]
+        q = np.roll(P, -1, axis=0) - P
+        n = np.stack([-q[:, 1], q[:, 0]], axis=1)
+        n /= np.linalg.norm(n, axis=1, keepdims=True) + 1e-12
+        ref = np.concatenate([n, -(n * P).sum(axis=1)[:, None]], axis=1)
+        np.testing.assert_array_equal(support.edge_lines(P), ref)
+        keep = np.linalg.norm(P - np.roll(P, 1, axis=0), axis=1) > 1e-9
+        np.testing.assert_array_equal(support._dedupe(P), P[keep])
+    a = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    inter = support.clip(a, a + 0.5)
+    assert support.centroid(inter) == pytest.approx([0.75, 0.75])
+    assert len(inter) == 4
