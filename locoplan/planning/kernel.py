@@ -425,6 +425,47 @@ def _edge_distance(feet, e, px, py):
     return best
 
 
+@njit(cache=True, inline="always")
+def _next_swing(i, feet, fx, fy, fz, cx, cy, lead_l, Tj, lmx, lmy, lmz, la, lb, p_land, z, zfoot,
+                zleg, ztiles, grid, hips, lims, params, R, gbuf):
+    """horizon.HorizonModel._next_swing for leg i landed at (fx, fy, fz) (its entry of feet
+    (4, 3)), the CoM at (cx, cy) at its landing, the landed feet's plane (lmx .. lb, pitch
+    p_land): after lead_l [m] of stance at the commanded speed, its next swing of Tj [s] one
+    stride on. Returns (the swing's deepest HFE excess plus its deepest dip, the HFE excess at
+    that lift-off, the leg's dip there) [m], summed by the caller in this order. feet is
+    restored; gbuf (_NS,) is a work buffer."""
+    x0g, y0g, res, xmax, ymax, hole_below = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]
+    h_nom, v_cmd, step_h = params[_P_HNOM], params[_P_VCMD], params[_P_STEP]
+    hfe, l1, l2 = params[_P_HFE], params[_P_THIGH], params[_P_SHANK]
+    footr, rs, rt, legm = params[_P_FOOTR], params[_P_RSHANK], params[_P_RTHIGH], params[_P_LEGM]
+    hdx, hdy = R[0, 0], R[1, 0]
+    adv = lead_l + v_cmd * Tj
+    nx_, ny_ = fx + adv * hdx, fy + adv * hdy
+    nz_ = _bilinear(z, x0g, y0g, res, nx_, ny_)
+    if (not math.isnan(hole_below) and nz_ < hole_below) or not (
+            x0g - 1e-9 <= nx_ <= xmax + 1e-9 and y0g - 1e-9 <= ny_ <= ymax + 1e-9):
+        nz_ = fz
+    apex2, sap2 = _swing_shape(fx, fy, fz, nx_, ny_, nz_, zfoot, x0g, y0g, res, step_h,
+                               params[_P_APEX + i], params, gbuf)
+    clx, cly = cx + lead_l * hdx, cy + lead_l * hdy
+    cdx, cdy = clx + v_cmd * Tj * hdx, cly + v_cmd * Tj * hdy
+    g_l, p_l = _ground(lmx, lmy, lmz, la, lb, clx, cly), p_land  # the same feet
+    feet[i, 0], feet[i, 1], feet[i, 2] = nx_, ny_, nz_
+    g_d, p_d = _frame(feet, cdx, cdy, hdx, hdy, params[_P_FOLLOW])
+    feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
+    h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx, cdy, g_l, p_l,
+                           g_d, p_d, hips, lims, i, R, h_nom, hfe, l1, l2, True, zleg, ztiles,
+                           x0g, y0g, res, footr, rs, rt, legm, 4)
+    # the leg at that lift-off
+    uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0], hips[i, 1],
+                             hips[i, 2], h_nom, R)
+    rho = math.sqrt(ww * ww + ddz * ddz)
+    rr = max(rho - hfe, 0.0)
+    ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims, i)
+    return h2 + d2, ex, _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy, p_l, zleg,
+                             ztiles, x0g, y0g, res, rs, rt, legm)
+
+
 @njit(cache=True)
 def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support, t_nom, com,
                vel, cop, feet0, R, offsets, xi_ref, fixed, anchors, samples, z, zfoot, zleg,
@@ -627,36 +668,13 @@ def _objective(U, excess, t_idx, dp_idx, df_idx, cop0_idx, swing, edges, support
                 if next_on:
                     # the leg's next swing, one stride on at the commanded speed
                     # (horizon.HorizonModel._next_swing)
-                    lead_l = v_cmd * (meanT * nph - Tj)
-                    adv = lead_l + v_cmd * Tj
-                    nx_, ny_ = fx + adv * hdx, fy + adv * hdy
-                    nz_ = _bilinear(z, x0g, y0g, res, nx_, ny_)
-                    if (has_hole and nz_ < hole_below) or not (
-                            x0g - 1e-9 <= nx_ <= xmax + 1e-9 and y0g - 1e-9 <= ny_ <= ymax + 1e-9):
-                        nz_ = fz
-                    apex2, sap2 = _swing_shape(fx, fy, fz, nx_, ny_, nz_, zfoot, x0g, y0g, res,
-                                               step_h, params[_P_APEX + i], params, gbuf)
-                    clx, cly = xe + lead_l * hdx, ye + lead_l * hdy
-                    cdx, cdy = clx + v_cmd * Tj * hdx, cly + v_cmd * Tj * hdy
-                    g_l, p_l = _ground(lmx, lmy, lmz, la, lb, clx, cly), p_e  # the same feet
-                    feet[i, 0], feet[i, 1], feet[i, 2] = nx_, ny_, nz_
-                    g_d, p_d = _frame(feet, cdx, cdy, hdx, hdy, follow)
-                    feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
-                    h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx,
-                                           cdy, g_l, p_l, g_d, p_d, hips, lims, i, R, h_nom, hfe,
-                                           l1, l2, True, zleg, ztiles, x0g, y0g, res, footr, rs,
-                                           rt, legm, 4)
-                    e_next += h2 + d2
-                    # the leg at that lift-off (horizon.HorizonModel._next_swing)
-                    uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0],
-                                             hips[i, 1], hips[i, 2], h_nom, R)
-                    rho = math.sqrt(ww * ww + ddz * ddz)
-                    rr = max(rho - hfe, 0.0)
-                    ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims,
-                                      i)
+                    hd, ex, dp0 = _next_swing(i, feet, fx, fy, fz, xe, ye,
+                                              v_cmd * (meanT * nph - Tj), Tj, lmx, lmy, lmz,
+                                              la, lb, p_e, z, zfoot, zleg, ztiles, grid, hips,
+                                              lims, params, R, gbuf)
+                    e_next += hd
                     e_next += ex
-                    e_next += _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy, p_l,
-                                   zleg, ztiles, x0g, y0g, res, rs, rt, legm)
+                    e_next += dp0
                 e_reach += hmax
                 e_clear += dmax
                 vpk = math.sqrt(vpk2) / Tj  # sqrt is monotonic: the largest speed's root
@@ -709,19 +727,14 @@ def _foothold_checks(i, cells, com, feet0, T, stance_time, R, z, zfoot, zleg, zt
     cells (G, 3), the CoM at com (2,), the other feet as in feet0 (4, 3) (CCW); its dip into the
     terrain there (dip (G,)) and its next swing's HFE excess plus dip (nxt (G,)), from the same
     helpers as the objective's 'clearance' and 'next_swing' terms."""
-    x0g, y0g, res, xmax, ymax, hole_below = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]
-    has_hole = not math.isnan(hole_below)
-    h_nom, v_cmd, step_h = params[_P_HNOM], params[_P_VCMD], params[_P_STEP]
-    hfe, l1, l2 = params[_P_HFE], params[_P_THIGH], params[_P_SHANK]
+    x0g, y0g, res = grid[0], grid[1], grid[2]
+    h_nom, hfe, l1, l2 = params[_P_HNOM], params[_P_HFE], params[_P_THIGH], params[_P_SHANK]
     footr, rs, rt, legm = params[_P_FOOTR], params[_P_RSHANK], params[_P_RTHIGH], params[_P_LEGM]
     follow = params[_P_FOLLOW]
     hdx, hdy = R[0, 0], R[1, 0]
     feet = feet0.copy()
     gbuf = np.empty(_NS)
-    lead_l = v_cmd * stance_time
-    adv = lead_l + v_cmd * T
-    clx, cly = com[0] + lead_l * hdx, com[1] + lead_l * hdy
-    cdx, cdy = clx + v_cmd * T * hdx, cly + v_cmd * T * hdy
+    lead_l = params[_P_VCMD] * stance_time
     for g in range(cells.shape[0]):
         fx, fy, fz = cells[g, 0], cells[g, 1], cells[g, 2]
         feet[i, 0], feet[i, 1], feet[i, 2] = fx, fy, fz
@@ -737,26 +750,10 @@ def _foothold_checks(i, cells, com, feet0, T, stance_time, R, z, zfoot, zleg, zt
         dip[g] = _dip(fx, fy, fz + footr, u, r, rho, dz, uk, rk, hdx, hdy, pitch, zleg, ztiles,
                       x0g, y0g, res, rs, rt, legm)
         # its next swing, one stride on at the commanded speed (HorizonModel._next_swing)
-        nx_, ny_ = fx + adv * hdx, fy + adv * hdy
-        nz_ = _bilinear(z, x0g, y0g, res, nx_, ny_)
-        if (has_hole and nz_ < hole_below) or not (
-                x0g - 1e-9 <= nx_ <= xmax + 1e-9 and y0g - 1e-9 <= ny_ <= ymax + 1e-9):
-            nz_ = fz
-        apex2, sap2 = _swing_shape(fx, fy, fz, nx_, ny_, nz_, zfoot, x0g, y0g, res, step_h,
-                                   params[_P_APEX + i], params, gbuf)
-        g_l, p_l = _ground(mx, my, mz, a, b, clx, cly), pitch
-        feet[i, 0], feet[i, 1], feet[i, 2] = nx_, ny_, nz_
-        g_d, p_d = _frame(feet, cdx, cdy, hdx, hdy, follow)
-        h2, d2 = _swing_checks(fx, fy, fz, nx_, ny_, nz_, apex2, sap2, clx, cly, cdx, cdy, g_l,
-                               p_l, g_d, p_d, hips, lims, i, R, h_nom, hfe, l1, l2, True, zleg,
-                               ztiles, x0g, y0g, res, footr, rs, rt, legm, 4)
-        uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0], hips[i, 1],
-                                 hips[i, 2], h_nom, R)
-        rho = math.sqrt(ww * ww + ddz * ddz)
-        rr = max(rho - hfe, 0.0)
-        ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims, i)
-        nxt[g] = h2 + d2 + ex + _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy,
-                                     p_l, zleg, ztiles, x0g, y0g, res, rs, rt, legm)
+        hd, ex, dp0 = _next_swing(i, feet, fx, fy, fz, com[0], com[1], lead_l, T, mx, my, mz, a,
+                                  b, pitch, z, zfoot, zleg, ztiles, grid, hips, lims, params, R,
+                                  gbuf)
+        nxt[g] = hd + ex + dp0
         feet[i, 0], feet[i, 1], feet[i, 2] = feet0[i, 0], feet0[i, 1], feet0[i, 2]
 
 
