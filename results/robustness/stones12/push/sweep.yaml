@@ -1,5 +1,5 @@
 name: robustness_push_stones12
-started: '2026-12-21T22:18:46+00:00'
+started: '2026-12-25T09:45:31+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=stepping_stones
@@ -28,7 +28,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 9adff376483362227cf573654b5ed744d9cc1c2c
+  commit: b7f01c82f5616b3619ff10e1976ca82a5f61cab4
   dirty: false
 versions:
   python: 3.11.7
@@ -118,6 +118,11 @@ base_config:
     horizon: 6
     free_durations: true
     timing: null
+    cadence:
+    - 1.0
+    - 0.85
+    - 0.7
+    - 0.55
     energy_axes:
     - 1.0
     - 1.0
@@ -136,11 +141,14 @@ base_config:
       foothold:
       - 0.34
       - 0.28
+    hole_region:
+    - 0.54
+    - 0.28
     foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
-    swing_speed_max: 1.8
+    swing_speed_max: 3.2
     leg_clearance: 0.02
     pendulum_length:
     - 0.48
@@ -207,7 +215,7 @@ base_config:
     kd_joint: 5.0
     servo_loop: true
     early_touchdown: 0.6
-    attitude_follow: 1.0
+    attitude_follow: 0.5
     late_reach_down: 0.06
     late_reach_time: 0.15
     normal_window: 0.1
