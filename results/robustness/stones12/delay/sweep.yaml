@@ -1,5 +1,5 @@
 name: robustness_delay_stones12
-started: '2026-12-21T16:23:47+00:00'
+started: '2026-12-25T09:58:49+00:00'
 overrides:
 - planner=coupled,decoupled
 - terrain=stepping_stones
@@ -28,7 +28,7 @@ timeout_s: 900.0
 retries: 0
 keep: failures
 git:
-  commit: 7264bfa4a819cee3eb3dbd7d6a613f80bdc6490f
+  commit: 3eff38b03513c2d8af79f1265eed240fe07d60ea
   dirty: false
 versions:
   python: 3.11.7
@@ -118,6 +118,11 @@ base_config:
     horizon: 6
     free_durations: true
     timing: null
+    cadence:
+    - 1.0
+    - 0.85
+    - 0.7
+    - 0.55
     energy_axes:
     - 1.0
     - 1.0
@@ -136,11 +141,14 @@ base_config:
       foothold:
       - 0.34
       - 0.28
+    hole_region:
+    - 0.54
+    - 0.28
     foothold_rule: command
     foothold_frame: reference
     lateral_from_path: true
     foothold_search_step: 0.02
-    swing_speed_max: 1.8
+    swing_speed_max: 3.2
     leg_clearance: 0.02
     pendulum_length:
     - 0.48
@@ -207,7 +215,7 @@ base_config:
     kd_joint: 5.0
     servo_loop: true
     early_touchdown: 0.6
-    attitude_follow: 1.0
+    attitude_follow: 0.5
     late_reach_down: 0.06
     late_reach_time: 0.15
     normal_window: 0.1
@@ -222,6 +230,12 @@ base_config:
     stance_reach: 0.66
     stance_rise_rate: 0.2
     reflex_lift: 0.05
+    torque_margin: 5.0
+    joint_margin: 0.05
+    joint_stiffness: 3000.0
+    joint_damping: 20.0
+    speed_limit: 10.0
+    speed_damping: 25.0
   errors:
     map:
       noise_std: 0.0
