@@ -46,6 +46,19 @@ def _populations(pbs, seed):
         yield (pb, *pb.layout.unscale(Z, pb.u0))
 
 
+def test_the_warm_call_loads_the_foothold_checks_a_replan_uses():
+    """experiment/warm.py also calls kernel.foothold_checks on the warm problem's arrays: a
+    replan's initial guess then finds that very version (numba compiles one per argument type),
+    so a forked trial compiles nothing of its own."""
+    from locoplan.experiment import warm
+
+    assert warm.warm()
+    cfg = compose_config(["terrain=stairs"])
+    robot, hm, _cm, planner, gait, _ = build(cfg)
+    planner.problem(start_state(robot, hm, gait, float(cfg.planner.stability_margin)))
+    assert len(kernel._foothold_checks.signatures) == 1
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("terrain", TERRAINS)
 @pytest.mark.parametrize("variant", VARIANTS, ids=lambda v: "-".join(v))

@@ -1,7 +1,7 @@
 """Imported by the sweep's fork server (executors.PRELOAD): imports the planner's modules (and
 pinocchio, which a trial's robot model imports) and loads the compiled planner objective
 (numba's on-disk cache, about half a second) once, so that every forked trial starts with them
-loaded. The kernel is loaded by one call on
+loaded. The kernel (the objective and the guess's foothold checks) is loaded by one call each on
 :func:`~locoplan.planning.kernel.warm_problem`, a tiny problem of the planner's argument types:
 no config is composed and no scenario built (about 0.5 s of CPU less on the first trial's path).
 
@@ -24,7 +24,12 @@ def warm() -> bool:
         import locoplan.scenario  # noqa: F401 -- imported for the trials forked after this
         from locoplan.planning import kernel
 
-        kernel.objective(np.full((1, 2), 0.3), np.zeros(1), kernel.warm_problem())
+        kp = kernel.warm_problem()
+        kernel.objective(np.full((1, 2), 0.3), np.zeros(1), kp)
+        # and the initial guess's compiled foothold checks (about 10 ms a trial to load)
+        kernel.foothold_checks(0, np.zeros((1, 3)), np.zeros(2), kp.feet, 0.45, 0.3, kp.R,
+                               (kp.z, kp.zfoot, kp.zleg, kp.cost, kp.zleg_tiles), kp.grid,
+                               kp.hips, kp.params)
         return True
     except Exception:  # noqa: BLE001 -- see the module docstring
         return False
