@@ -135,7 +135,7 @@ class CoupledPlanner:
         t_nom = np.cumsum(layout.nominal[layout.t_idx])
         v_des = rot2(state.yaw)[:, 0] * g.velocity
         fh = traj.footholds
-        hole = self.hm.is_hole(fh[..., 0], fh[..., 1]) | ~self.hm.contains(fh[..., 0], fh[..., 1])
+        hole = costs.off_ground(self.hm, fh[..., 0], fh[..., 1])
         return {
             "step_duration": costs.step_duration(traj.t_end, t_nom),
             "step_length": costs.step_length(traj.travel, g.velocity * t_nom),

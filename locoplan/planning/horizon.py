@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from locoplan.planning import cart_table
+from locoplan.planning import cart_table, costs
 from locoplan.planning.gait import Gait
 from locoplan.planning.plan import PlanState
 from locoplan.planning.variables import Layout
@@ -530,7 +530,7 @@ class HorizonModel:
         lead_l = vc * stance_time
         nxt = np.empty_like(here)
         nxt[:, :2] = here[:, :2] + (lead_l + vc * T)[:, None] * heading
-        away = self.hm.is_hole(nxt[:, 0], nxt[:, 1]) | ~self.hm.contains(nxt[:, 0], nxt[:, 1])
+        away = costs.off_ground(self.hm, nxt[:, 0], nxt[:, 1])
         nxt[:, 2] = np.where(away, here[:, 2], self.hm.height(nxt[:, 0], nxt[:, 1]))
         apex, s_apex = swing_shape(here, nxt, self.foot_ground.height, self.gait.step_height,
                                    self.apex_s[i], self.swing, self.hm.noise_std)
