@@ -196,7 +196,7 @@ def test_hfe_excess_and_knee_without_trigonometry_match_the_angle():
     hips = np.zeros((4, 6))
     hips[:, 3:5] = [[-0.723, 1.072], [-1.072, 0.723], [-1.072, 0.723], [-2.0, 1.9]]
     hips[:, 5] = [1.0, -1.0, 1.0, -1.0]
-    lims = kernel._range_sectors(hips)
+    lims = kernel.range_sectors(hips)
     assert np.isfinite(lims[:3]).all() and np.isnan(lims[3]).all()
     rng = np.random.default_rng(5)
     u = rng.uniform(-0.8, 0.8, 4000)
@@ -242,7 +242,7 @@ def test_compiled_foothold_checks_match_numpy(terrain):
             cells = np.column_stack([X, Y, hm.height(X, Y)])
             dip_n, nxt_n = model.foothold_checks(i, cells, com, feet, 0.45, 1.05, R)
             dip_k, nxt_k = kernel.foothold_checks(i, cells, com, feet, 0.45, 1.05, R, grids,
-                                                  grid, hips, params)
+                                                  grid, hips, kernel.range_sectors(hips), params)
             np.testing.assert_allclose(dip_k, dip_n, rtol=1e-9, atol=1e-12)
             np.testing.assert_allclose(nxt_k, nxt_n, rtol=1e-9, atol=1e-12)
             dips.append(dip_n)

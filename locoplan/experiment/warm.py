@@ -29,7 +29,7 @@ def warm() -> bool:
         # and the initial guess's compiled foothold checks (about 10 ms a trial to load)
         kernel.foothold_checks(0, np.zeros((1, 3)), np.zeros(2), kp.feet, 0.45, 0.3, kp.R,
                                (kp.z, kp.zfoot, kp.zleg, kp.cost, kp.zleg_tiles), kp.grid,
-                               kp.hips, kp.params)
+                               kp.hips, kernel.range_sectors(kp.hips), kp.params)
         return True
     except Exception:  # noqa: BLE001 -- see the module docstring
         return False

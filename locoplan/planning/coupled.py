@@ -348,13 +348,14 @@ class CoupledPlanner:
         # numpy these checks were about half of a replan's time
         grids = self.kernel_grids()
         params, hips, grid = self.kernel_model(R, 0.0)
+        lims = kernel.range_sectors(hips)
 
         def score(k: int, X: NDArray, Y: NDArray) -> NDArray:
             j = sw[k]
             cells = np.column_stack([X, Y, self.hm.height(X, Y)])
             dip, nxt = kernel.foothold_checks(CCW.index(layout.swing_leg[j]), cells, coms[j],
                                               feet[j], float(T[j]), mean_cycle - float(T[j]),
-                                              R, grids, grid, hips, params)
+                                              R, grids, grid, hips, lims, params)
             return w_dip * dip + w_next * nxt
         return score
 

@@ -67,11 +67,11 @@ class KernelProblem:
     weights: NDArray     # (len(TERMS),)
     flags: NDArray       # (5,) int64: use_xi, use_fixed, use_anchors, rule (0 paper, 1 neutral,
                          # 2 command), lateral_from_path
-    hfe_sectors: NDArray | None = None  # (4, 4) _range_sectors(hips), filled in when None
+    hfe_sectors: NDArray | None = None  # (4, 4) range_sectors(hips), filled in when None
 
     def __post_init__(self) -> None:
         if self.hfe_sectors is None:
-            object.__setattr__(self, "hfe_sectors", _range_sectors(self.hips))
+            object.__setattr__(self, "hfe_sectors", range_sectors(self.hips))
 
 
 # indices into params
@@ -137,7 +137,7 @@ def _hfe(u, r, d, l1, l2, hips, lims, f):
     The HFE angle theta is horizon.hfe_angle's, a + sign b with (sin a, cos a) = (-u, r) / d
     and cos b the law of cosines'. Its sine and cosine come from the angle-sum identities (no
     trigonometric call: the same knee to ~1e-16 m), and a thigh inside the range's sector
-    (lims[f]: cosine and sine of its two ends, _range_sectors) has no excess, so the angle
+    (lims[f]: cosine and sine of its two ends, range_sectors) has no excess, so the angle
     itself (an atan2 and an acos, the costliest calls of an evaluation) is computed only for
     a thigh outside it. Exact: with r >= 0, theta lies in (-3 pi / 2, 3 pi / 2), and a range
     inside (-pi / 2, pi / 2) contains no direction of a theta outside it."""
@@ -158,7 +158,7 @@ def _hfe(u, r, d, l1, l2, hips, lims, f):
             l1 * ct)
 
 
-def _range_sectors(hips):
+def range_sectors(hips):
     """(4, 4): cosine and sine of each leg's HFE range ends (lo, hi = hips[:, 3:5]) for
     _hfe's sector test; NaN (no shortcut: every comparison with NaN is false) for a leg whose
     range is not inside (-pi / 2, pi / 2), where the test would not be exact."""
@@ -759,20 +759,20 @@ def _foothold_checks(i, cells, com, feet0, T, stance_time, R, z, zfoot, zleg, zt
 
 def foothold_checks(i: int, cells: NDArray, com: NDArray, feet: NDArray, T: float,
                     stance_time: float, R: NDArray, grids: tuple[NDArray, ...], grid: NDArray,
-                    hips: NDArray, params: NDArray) -> tuple[NDArray, NDArray]:
+                    hips: NDArray, lims: NDArray, params: NDArray) -> tuple[NDArray, NDArray]:
     """Compiled :meth:`HorizonModel.foothold_checks
     <locoplan.planning.horizon.HorizonModel.foothold_checks>` (the initial guess's foothold
     search, most of a replan's time in numpy): (dip, next swing) (G,) [m] of leg i (CCW index)
     landing on each contact point cells (G, 3) [m]. grids: (z, zfoot, zleg, cost, zleg tiles)
     as CoupledPlanner.kernel_grids; grid, hips, params as in a KernelProblem (the state's
-    entries of params are not read)."""
+    entries of params are not read), lims its hfe_sectors (range_sectors(hips))."""
     cells = np.ascontiguousarray(cells, dtype=np.float64)
     dip, nxt = np.empty(len(cells)), np.empty(len(cells))
     z, zfoot, zleg, _cost, tiles = grids
     _foothold_checks(int(i), cells, np.ascontiguousarray(com, dtype=np.float64),
                      np.ascontiguousarray(feet, dtype=np.float64), float(T), float(stance_time),
                      np.ascontiguousarray(R, dtype=np.float64), z, zfoot, zleg, tiles, grid,
-                     hips, _range_sectors(hips), params, dip, nxt)
+                     hips, lims, params, dip, nxt)
     return dip, nxt
 
 
