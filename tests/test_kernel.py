@@ -229,7 +229,8 @@ def test_compiled_foothold_checks_match_numpy(terrain):
     R = np.eye(2)
     params, hips, grid = planner.kernel_model(R, 0.0)
     grids = planner.kernel_grids()
-    obstacle_x = {"stairs": 0.8, "gap": 0.8, "hurdle": 0.8}[terrain]
+    key = {"stairs": "first_step", "gap": "gap_x", "hurdle": "hurdle_x"}[terrain]
+    obstacle_x = float(cfg.terrain[key])  # [m] the first riser, the gap's near edge, the bar
     dips, nexts = [], []
     for com_x in (obstacle_x - 0.6, obstacle_x - 0.35, obstacle_x - 0.1):
         com = np.array([com_x, 0.0])
