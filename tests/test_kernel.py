@@ -47,16 +47,22 @@ def _populations(pbs, seed):
 
 
 def test_the_warm_call_loads_the_foothold_checks_a_replan_uses():
-    """experiment/warm.py also calls kernel.foothold_checks on the warm problem's arrays: a
+    """experiment/warm.py also calls kernel.foothold_checks on the warm problem's arrays (and
+    terrain/heightmap.bilinear on a float64 and a float32 grid): a
     replan's initial guess then finds that very version (numba compiles one per argument type),
     so a forked trial compiles nothing of its own."""
     from locoplan.experiment import warm
+    from locoplan.terrain import heightmap
 
     assert warm.warm()
+    warmed = set(heightmap._bilinear_points.signatures)
+    assert len(warmed) >= 2
     cfg = compose_config(["terrain=stairs"])
     robot, hm, _cm, planner, gait, _ = build(cfg)
     planner.problem(start_state(robot, hm, gait, float(cfg.planner.stability_margin)))
     assert len(kernel._foothold_checks.signatures) == 1
+    # ...and the guess's map lookups (height and cost maps) compiled no version of their own
+    assert set(heightmap._bilinear_points.signatures) == warmed
 
 
 @pytest.mark.slow

@@ -72,3 +72,32 @@ def test_z_is_read_only_copy():
 def test_invalid_grids_are_rejected(z, res):
     with pytest.raises(TerrainError):
         HeightMap(z=z, resolution=res)
+
+
+def test_compiled_bilinear_is_numpys_bit_for_bit():
+    """The compiled lookup (heightmap.bilinear) against the numpy formula it replaced
+    (bilinear_numpy), on float64 and float32 grids (the cost map's), strided and read-only
+    ones, points on and off the map, on nodes and cell edges, any shape; NaN points give NaN
+    where numpy's index would fail."""
+    from locoplan.terrain.heightmap import bilinear, bilinear_numpy
+
+    rng = np.random.default_rng(7)
+    base = rng.normal(0.0, 0.3, size=(37, 53))
+    grids = [base, base.astype(np.float32), base[::2, ::3], np.asfortranarray(base)]
+    grids[0].setflags(write=False)
+    origin, res = (-0.4, 1.1), 0.02
+    nodes = origin[0] + res * np.arange(0, 53, 5)
+    for g in grids:
+        ny, nx = g.shape
+        for shape in [(), (7,), (3, 40), (2, 5, 9)]:
+            x = rng.uniform(origin[0] - 0.2, origin[0] + nx * res + 0.2, shape)
+            y = rng.uniform(origin[1] - 0.2, origin[1] + ny * res + 0.2, shape)
+            a, b = bilinear(g, origin, res, x, y), bilinear_numpy(g, origin, res, x, y)
+            assert type(a) is type(b) and np.shape(a) == np.shape(b) == shape
+            np.testing.assert_array_equal(a, b)
+        # exactly on nodes and edges, and broadcast (a row of x against a column of y)
+        yy = origin[1] + res * np.arange(ny)[:, None]
+        np.testing.assert_array_equal(bilinear(g, origin, res, nodes[None, :], yy),
+                                      bilinear_numpy(g, origin, res, nodes[None, :], yy))
+    out = bilinear(base, origin, res, np.array([np.nan, 0.0, 0.1]), np.array([1.2, np.nan, 1.3]))
+    assert np.isnan(out[:2]).all() and out[2] == bilinear_numpy(base, origin, res, 0.1, 1.3)

@@ -30,6 +30,14 @@ def warm() -> bool:
         kernel.foothold_checks(0, np.zeros((1, 3)), np.zeros(2), kp.feet, 0.45, 0.3, kp.R,
                                (kp.z, kp.zfoot, kp.zleg, kp.cost, kp.zleg_tiles), kp.grid,
                                kp.hips, kernel.range_sectors(kp.hips), kp.params)
+        # and the compiled map lookup (terrain/heightmap.bilinear): a height map's float64
+        # grid and a cost map's float32 one, read-only as both are
+        from locoplan.terrain.heightmap import bilinear
+
+        for dtype in (np.float64, np.float32):
+            grid = np.zeros((2, 2), dtype)
+            grid.flags.writeable = False
+            bilinear(grid, (0.0, 0.0), 1.0, 0.5, 0.5)
         return True
     except Exception:  # noqa: BLE001 -- see the module docstring
         return False
