@@ -118,3 +118,94 @@ def test_polygon_helpers_on_floats_are_numpys_arithmetic_bit_for_bit():
     inter = support.clip(a, a + 0.5)
     assert support.centroid(inter) == pytest.approx([0.75, 0.75])
     assert len(inter) == 4
+
+
+def _ccw_numpy(points):
+    pts = np.asarray(points, dtype=float)[:, :2]
+    c = pts.mean(axis=0)
+    return pts[np.argsort(np.arctan2(pts[:, 1] - c[1], pts[:, 0] - c[0]))]
+
+
+def _centroid_numpy(p):
+    if len(p) < 3:
+        return p.mean(axis=0)
+    x, y = p[:, 0], p[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cr = x * yn - xn * y
+    area = cr.sum() / 2
+    if abs(area) < 1e-12:
+        return p.mean(axis=0)
+    return np.array([((x + xn) * cr).sum(), ((y + yn) * cr).sum()]) / (6 * area)
+
+
+def _halfplane_numpy(poly, line):
+    """Sutherland-Hodgman against one line on numpy scalars, then the duplicate test."""
+    if len(poly) == 0:
+        return poly
+    a, b, c = line
+    res, s = [], poly[-1]
+    ds = a * s[0] + b * s[1] + c
+    for e in poly:
+        de = a * e[0] + b * e[1] + c
+        if de >= 0:
+            if ds < 0:
+                res.append(s + (e - s) * ds / (ds - de))
+            res.append(e)
+        elif ds >= 0:
+            res.append(s + (e - s) * ds / (ds - de))
+        s, ds = e, de
+    out = np.array(res, dtype=float).reshape(-1, 2)
+    if len(out) < 2:
+        return out
+    return out[np.linalg.norm(out - np.roll(out, 1, axis=0), axis=1) > 1e-9]
+
+
+def _safe_numpy(a, b, margin):
+    pa, pb = _ccw_numpy(a), _ccw_numpy(b)
+    inter = pa
+    for line in support.edge_lines(pb):
+        inter = _halfplane_numpy(inter, line)
+    if len(inter) < 3:
+        inter = pa
+    for m in (margin, margin / 2, margin / 4, 0.0):
+        poly = inter
+        for line in support.edge_lines(inter) - np.array([0.0, 0.0, m]):
+            poly = _halfplane_numpy(poly, line)
+        if len(poly) >= 3:
+            return poly
+    return inter
+
+
+def test_safe_polygons_on_floats_are_numpys_bit_for_bit():
+    """support's ccw, clipping, shrinking, centroid and their safe_polygon / safe_centroid run
+    on Python floats (numpy's pairwise sum emulated for the centroid's 8-vertex polygons); the
+    numpy formulas they replaced (written out above) are their reference, bit for bit, on the
+    support pairs of random stances: 3 and 4 feet, overlapping, disjoint, nearly degenerate."""
+    rng = np.random.default_rng(12)
+    sizes = set()
+    for _ in range(3000):
+        feet = rng.normal(0.0, 0.25, (4, 3)) + [[0.37, 0.2, 0], [-0.37, 0.2, 0],
+                                               [-0.37, -0.2, 0], [0.37, -0.2, 0]]
+        a = feet[rng.permutation(4)[:int(rng.integers(3, 5))]]
+        b = feet[rng.permutation(4)[:int(rng.integers(3, 5))]] + rng.normal(0, 0.1, 3)
+        if rng.random() < 0.1:
+            b = b + [3.0, 0.0, 0.0]  # disjoint: the intersection falls back to a
+        margin = float(rng.uniform(0.0, 0.15))
+        np.testing.assert_array_equal(support.ccw(a), _ccw_numpy(a))
+        ref = _safe_numpy(a, b, margin)
+        got = support.safe_polygon(a, b, margin)
+        np.testing.assert_array_equal(got, ref)
+        np.testing.assert_array_equal(support.centroid(got), _centroid_numpy(ref))
+        np.testing.assert_array_equal(support.safe_centroid(a, b, margin), _centroid_numpy(ref))
+        sizes.add(len(ref))
+        inter = support.clip(_ccw_numpy(a), _ccw_numpy(b))
+        if len(inter) >= 3:
+            np.testing.assert_array_equal(support.centroid(inter), _centroid_numpy(inter))
+    # octagons (numpy sums 8 numbers pairwise) and degenerate ones (the vertex mean)
+    for _ in range(500):
+        t = np.sort(rng.uniform(0, 2 * np.pi, 8))
+        octagon = np.stack([np.cos(t), np.sin(t)], axis=1) * rng.uniform(0.1, 1.0)
+        np.testing.assert_array_equal(support.centroid(octagon), _centroid_numpy(octagon))
+    line = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
+    np.testing.assert_array_equal(support.centroid(line), _centroid_numpy(line))
+    assert {3, 4} <= sizes

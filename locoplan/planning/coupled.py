@@ -386,7 +386,7 @@ class CoupledPlanner:
             a = np.array([f for lg, f in seq[j].items() if lg != leg])[:, :2]
             nxt = self.gait.swing_leg(layout.phase_index[j] + 1)
             b = np.array([f for lg, f in seq[j + 1].items() if lg != nxt])[:, :2]
-            way.append(support.centroid(support.safe_polygon(a, b, self.params.stability_margin)))
+            way.append(support.safe_centroid(a, b, self.params.stability_margin))
         p_state = np.asarray(state.cop, float)
         free0 = layout.cop0_idx is not None
         if free0:

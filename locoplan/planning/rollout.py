@@ -26,7 +26,7 @@ def first_support_point(gait: Gait, feet: dict, margin: float) -> NDArray:
     intersection of the first two phases' supports, shrunk by the stability margin [m]."""
     a = np.array([v[:2] for k, v in feet.items() if k != gait.swing_leg(0)])
     b = np.array([v[:2] for k, v in feet.items() if k != gait.swing_leg(1)])
-    return support.centroid(support.safe_polygon(a, b, margin))
+    return support.safe_centroid(a, b, margin)
 
 
 def start_state(robot, heightmap, gait: Gait, margin: float) -> PlanState:
