@@ -219,10 +219,10 @@ def _ground(mx, my, mz, a, b, cx, cy):
 
 
 @njit(cache=True, inline="always")
-def _trunk_rel(fx, fy, fz, cx, cy, ground, pitch, hu, hw, hz, h_com, R):
+def _trunk_rel(fx, fy, fz, cx, cy, ground, ca, sp, hu, hw, hz, h_com, R):
     """horizon.trunk_relative for one foot: (along, across, up) [m] from its hip in the trunk's
-    frame."""
-    ca, sp = math.cos(pitch), math.sin(pitch)
+    frame, pitched by an angle of cosine ca and sine sp (computed once per pitch by the
+    callers: the legs of a stance share it, and _dip reads it too)."""
     hzc = hz - h_com
     dx, dy = fx - cx, fy - cy
     du = dx * R[0, 0] + dy * R[1, 0] - (hu * ca - hzc * sp)
@@ -232,18 +232,18 @@ def _trunk_rel(fx, fy, fz, cx, cy, ground, pitch, hu, hw, hz, h_com, R):
 
 
 @njit(cache=True, inline="always")
-def _dip(fx, fy, fz, u, r, rho, dz, uk, rk, hdx, hdy, pitch, z, tiles, x0, y0, res, rs, rt,
+def _dip(fx, fy, fz, u, r, rho, dz, uk, rk, hdx, hdy, cp, sp, z, tiles, x0, y0, res, rs, rt,
          margin):
     """How deep [m] the leg's sample points (horizon.LEG_SAMPLES) dip below their capsule's
     radius plus margin above the terrain z (horizon.leg_clearance), the foot centre at
     (fx, fy, fz), u along and r down the leg's plane from the HFE, rho from the HAA axis, dz
     above the hip in the trunk's frame (_trunk_rel), the knee at (uk, rk) (_hfe), the trunk
-    heading (hdx, hdy) and pitched nose up by pitch. A point that clears its tile's highest node
-    (tiles, tile_max of z) by _SKIP does not dip: its lookup is skipped (most of a leg is far
-    above the ground; the lookups were a quarter of an evaluation), the same sum."""
+    heading (hdx, hdy) and pitched nose up by an angle of cosine cp and sine sp. A point that
+    clears its tile's highest node (tiles, tile_max of z) by _SKIP does not dip: its lookup is
+    skipped (most of a leg is far above the ground; the lookups were a quarter of an
+    evaluation), the same sum."""
     ny, nx = z.shape
     cz = -dz / max(rho, 1e-9)
-    cp, sp = math.cos(pitch), math.sin(pitch)
     e = 0.0
     for k in range(5):  # horizon.LEG_SAMPLES
         if k < 3:
@@ -276,8 +276,9 @@ def _stance(feet, hips, lims, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l
     One inverse kinematics a leg for both."""
     e = 0.0
     e_dip = 0.0
+    cp, sp = math.cos(pitch), math.sin(pitch)
     for f in range(4):
-        u, w, dz = _trunk_rel(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground, pitch,
+        u, w, dz = _trunk_rel(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground, cp, sp,
                               hips[f, 0], hips[f, 1], hips[f, 2], h_com, R)
         rho = math.sqrt(w * w + dz * dz)
         r = max(rho - hfe, 0.0)
@@ -288,7 +289,7 @@ def _stance(feet, hips, lims, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l
         e += ex
         if dip_on:
             e_dip += _dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, r, rho, dz, uk, rk,
-                          R[0, 0], R[1, 0], pitch, z, tiles, x0, y0, res, rs, rt, margin)
+                          R[0, 0], R[1, 0], cp, sp, z, tiles, x0, y0, res, rs, rt, margin)
     return e, e_dip
 
 
@@ -315,7 +316,8 @@ def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0,
         qy = ly + (fy - ly) * bh
         csx, csy = x0c + (x1c - x0c) * sk, y0c + (y1c - y0c) * sk
         gk, pk = g0 + (g1 - g0) * bh, p0 + (p1 - p0) * bh
-        uu, ww, ddz = _trunk_rel(qx, qy, pz, csx, csy, gk, pk, hips[i, 0], hips[i, 1],
+        cpk, spk = math.cos(pk), math.sin(pk)
+        uu, ww, ddz = _trunk_rel(qx, qy, pz, csx, csy, gk, cpk, spk, hips[i, 0], hips[i, 1],
                                  hips[i, 2], h_com, R)
         rho = math.sqrt(ww * ww + ddz * ddz)
         rr = max(rho - hfe, 0.0)
@@ -323,7 +325,7 @@ def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0,
         hmax = max(hmax, ex)
         if dip_on:
             dmax = max(dmax, _dip(qx, qy, pz + footr, uu, rr, rho, ddz, uk, rk, R[0, 0], R[1, 0],
-                                  pk, z, tiles, x0g, y0g, res, rs, rt, legm))
+                                  cpk, spk, z, tiles, x0g, y0g, res, rs, rt, legm))
     return hmax, dmax
 
 
@@ -457,13 +459,14 @@ def _next_swing(i, feet, fx, fy, fz, cx, cy, lead_l, Tj, lmx, lmy, lmz, la, lb, 
                            g_d, p_d, hips, lims, i, R, h_nom, hfe, l1, l2, True, zleg, ztiles,
                            x0g, y0g, res, footr, rs, rt, legm, 4)
     # the leg at that lift-off
-    uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, p_l, hips[i, 0], hips[i, 1],
+    cpl, spl = math.cos(p_l), math.sin(p_l)
+    uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, cpl, spl, hips[i, 0], hips[i, 1],
                              hips[i, 2], h_nom, R)
     rho = math.sqrt(ww * ww + ddz * ddz)
     rr = max(rho - hfe, 0.0)
     ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims, i)
-    return h2 + d2, ex, _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy, p_l, zleg,
-                             ztiles, x0g, y0g, res, rs, rt, legm)
+    return h2 + d2, ex, _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy, cpl, spl,
+                             zleg, ztiles, x0g, y0g, res, rs, rt, legm)
 
 
 @njit(cache=True)
@@ -742,13 +745,14 @@ def _foothold_checks(i, cells, com, feet0, T, stance_time, R, z, zfoot, zleg, zt
         mx, my, mz, a, b = _plane(feet, _ALL4)
         ground, pitch = _ground(mx, my, mz, a, b, com[0], com[1]), follow * math.atan(
             a * hdx + b * hdy)
-        u, w, dz = _trunk_rel(fx, fy, fz, com[0], com[1], ground, pitch, hips[i, 0], hips[i, 1],
-                              hips[i, 2], h_nom, R)
+        cp, sp = math.cos(pitch), math.sin(pitch)
+        u, w, dz = _trunk_rel(fx, fy, fz, com[0], com[1], ground, cp, sp, hips[i, 0],
+                              hips[i, 1], hips[i, 2], h_nom, R)
         rho = math.sqrt(w * w + dz * dz)
         r = max(rho - hfe, 0.0)
         _, uk, rk = _hfe(u, r, math.sqrt(u * u + r * r), l1, l2, hips, lims, i)
-        dip[g] = _dip(fx, fy, fz + footr, u, r, rho, dz, uk, rk, hdx, hdy, pitch, zleg, ztiles,
-                      x0g, y0g, res, rs, rt, legm)
+        dip[g] = _dip(fx, fy, fz + footr, u, r, rho, dz, uk, rk, hdx, hdy, cp, sp, zleg,
+                      ztiles, x0g, y0g, res, rs, rt, legm)
         # its next swing, one stride on at the commanded speed (HorizonModel._next_swing)
         hd, ex, dp0 = _next_swing(i, feet, fx, fy, fz, com[0], com[1], lead_l, T, mx, my, mz, a,
                                   b, pitch, z, zfoot, zleg, ztiles, grid, hips, lims, params, R,
