@@ -26,8 +26,9 @@ def _array(pts: list) -> NDArray:
 
 
 def _np_sum(v: list[float]) -> float:
-    """numpy's sum of a 1-D float64 array (its pairwise summation: in order from 0 below 8
-    numbers, else 8 running sums combined pairwise, then the rest in order)."""
+    """numpy's sum of a 1-D float64 array of at most 128 numbers (its pairwise summation's
+    block: in order from 0 below 8 numbers, else 8 running sums combined pairwise, then the
+    rest in order); a polygon here has at most 8 vertices."""
     n = len(v)
     if n < 8:
         r = 0.0
