@@ -113,7 +113,7 @@ def test_polygon_helpers_on_floats_are_numpys_arithmetic_bit_for_bit():
         ref = np.concatenate([n, -(n * P).sum(axis=1)[:, None]], axis=1)
         np.testing.assert_array_equal(support.edge_lines(P), ref)
         keep = np.linalg.norm(P - np.roll(P, 1, axis=0), axis=1) > 1e-9
-        np.testing.assert_array_equal(support._dedupe(P), P[keep])
+        np.testing.assert_array_equal(support._array(support._dedupe_list(P.tolist())), P[keep])
     a = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     inter = support.clip(a, a + 0.5)
     assert support.centroid(inter) == pytest.approx([0.75, 0.75])

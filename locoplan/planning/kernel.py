@@ -232,6 +232,22 @@ def _trunk_rel(fx, fy, fz, cx, cy, ground, ca, sp, hu, hw, hz, h_com, R):
 
 
 @njit(cache=True, inline="always")
+def _leg(fx, fy, fz, cx, cy, ground, cp, sp, hips, lims, f, h_com, hfe, l1, l2, R):
+    """One leg's inverse kinematics, as every check of a leg starts: foot (fx, fy, fz) against
+    hip f of the trunk at (cx, cy), h_com over ground, pitched by an angle of cosine cp and sine
+    sp. Returns (u, r, rho, dz) as _dip reads them (_trunk_rel's along and up, r down the
+    leg's plane from the HFE, rho from the HAA axis), d the HFE-to-foot distance
+    (horizon.leg_stretch) and _hfe's (HFE excess, knee along, knee down)."""
+    u, w, dz = _trunk_rel(fx, fy, fz, cx, cy, ground, cp, sp, hips[f, 0], hips[f, 1],
+                          hips[f, 2], h_com, R)
+    rho = math.sqrt(w * w + dz * dz)
+    r = max(rho - hfe, 0.0)
+    d = math.sqrt(u * u + r * r)
+    ex, uk, rk = _hfe(u, r, d, l1, l2, hips, lims, f)
+    return u, r, rho, dz, d, ex, uk, rk
+
+
+@njit(cache=True, inline="always")
 def _dip(fx, fy, fz, u, r, rho, dz, uk, rk, hdx, hdy, cp, sp, z, tiles, x0, y0, res, rs, rt,
          margin):
     """How deep [m] the leg's sample points (horizon.LEG_SAMPLES) dip below their capsule's
@@ -278,14 +294,10 @@ def _stance(feet, hips, lims, R, cx, cy, ground, pitch, h_com, reach_max, hfe, l
     e_dip = 0.0
     cp, sp = math.cos(pitch), math.sin(pitch)
     for f in range(4):
-        u, w, dz = _trunk_rel(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground, cp, sp,
-                              hips[f, 0], hips[f, 1], hips[f, 2], h_com, R)
-        rho = math.sqrt(w * w + dz * dz)
-        r = max(rho - hfe, 0.0)
-        d = math.sqrt(u * u + r * r)
+        u, r, rho, dz, d, ex, uk, rk = _leg(feet[f, 0], feet[f, 1], feet[f, 2], cx, cy, ground,
+                                            cp, sp, hips, lims, f, h_com, hfe, l1, l2, R)
         if d > reach_max:
             e += d - reach_max
-        ex, uk, rk = _hfe(u, r, d, l1, l2, hips, lims, f)
         e += ex
         if dip_on:
             e_dip += _dip(feet[f, 0], feet[f, 1], feet[f, 2] + footr, u, r, rho, dz, uk, rk,
@@ -317,11 +329,8 @@ def _swing_checks(lx, ly, lz, fx, fy, fz, apex, sap, x0c, y0c, x1c, y1c, g0, p0,
         csx, csy = x0c + (x1c - x0c) * sk, y0c + (y1c - y0c) * sk
         gk, pk = g0 + (g1 - g0) * bh, p0 + (p1 - p0) * bh
         cpk, spk = math.cos(pk), math.sin(pk)
-        uu, ww, ddz = _trunk_rel(qx, qy, pz, csx, csy, gk, cpk, spk, hips[i, 0], hips[i, 1],
-                                 hips[i, 2], h_com, R)
-        rho = math.sqrt(ww * ww + ddz * ddz)
-        rr = max(rho - hfe, 0.0)
-        ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims, i)
+        uu, rr, rho, ddz, _, ex, uk, rk = _leg(qx, qy, pz, csx, csy, gk, cpk, spk, hips, lims,
+                                               i, h_com, hfe, l1, l2, R)
         hmax = max(hmax, ex)
         if dip_on:
             dmax = max(dmax, _dip(qx, qy, pz + footr, uu, rr, rho, ddz, uk, rk, R[0, 0], R[1, 0],
@@ -460,11 +469,8 @@ def _next_swing(i, feet, fx, fy, fz, cx, cy, lead_l, Tj, lmx, lmy, lmz, la, lb, 
                            x0g, y0g, res, footr, rs, rt, legm, 4)
     # the leg at that lift-off
     cpl, spl = math.cos(p_l), math.sin(p_l)
-    uu, ww, ddz = _trunk_rel(fx, fy, fz, clx, cly, g_l, cpl, spl, hips[i, 0], hips[i, 1],
-                             hips[i, 2], h_nom, R)
-    rho = math.sqrt(ww * ww + ddz * ddz)
-    rr = max(rho - hfe, 0.0)
-    ex, uk, rk = _hfe(uu, rr, math.sqrt(uu * uu + rr * rr), l1, l2, hips, lims, i)
+    uu, rr, rho, ddz, _, ex, uk, rk = _leg(fx, fy, fz, clx, cly, g_l, cpl, spl, hips, lims, i,
+                                           h_nom, hfe, l1, l2, R)
     return h2 + d2, ex, _dip(fx, fy, fz + footr, uu, rr, rho, ddz, uk, rk, hdx, hdy, cpl, spl,
                              zleg, ztiles, x0g, y0g, res, rs, rt, legm)
 
@@ -746,11 +752,8 @@ def _foothold_checks(i, cells, com, feet0, T, stance_time, R, z, zfoot, zleg, zt
         ground, pitch = _ground(mx, my, mz, a, b, com[0], com[1]), follow * math.atan(
             a * hdx + b * hdy)
         cp, sp = math.cos(pitch), math.sin(pitch)
-        u, w, dz = _trunk_rel(fx, fy, fz, com[0], com[1], ground, cp, sp, hips[i, 0],
-                              hips[i, 1], hips[i, 2], h_nom, R)
-        rho = math.sqrt(w * w + dz * dz)
-        r = max(rho - hfe, 0.0)
-        _, uk, rk = _hfe(u, r, math.sqrt(u * u + r * r), l1, l2, hips, lims, i)
+        u, r, rho, dz, _, _, uk, rk = _leg(fx, fy, fz, com[0], com[1], ground, cp, sp, hips,
+                                           lims, i, h_nom, hfe, l1, l2, R)
         dip[g] = _dip(fx, fy, fz + footr, u, r, rho, dz, uk, rk, hdx, hdy, cp, sp, zleg,
                       ztiles, x0g, y0g, res, rs, rt, legm)
         # its next swing, one stride on at the commanded speed (HorizonModel._next_swing)

@@ -113,12 +113,6 @@ def shrink(poly: NDArray, margin: float) -> NDArray:
     return _array(_shrink(np.asarray(poly, dtype=float).tolist(), float(margin)))
 
 
-def _clip_halfplane(poly: NDArray, line: NDArray) -> NDArray:
-    """poly (n, 2) cut by the half-plane line (a, b, c) . [p; 1] >= 0."""
-    a, b, c = (float(v) for v in line)
-    return _array(_halfplane(np.asarray(poly, dtype=float).tolist(), a, b, c))
-
-
 def _halfplane(pts: list, a: float, b: float, c: float) -> list:
     if len(pts) == 0:
         return pts
@@ -138,17 +132,11 @@ def _halfplane(pts: list, a: float, b: float, c: float) -> list:
 
 
 def _dedupe_list(pts: list, tol: float = 1e-9) -> list:
+    """Drop vertices that repeat their predecessor (cyclically)."""
     if len(pts) < 2:
         return pts
     return [(x, y) for k, (x, y) in enumerate(pts)
             if math.sqrt((x - pts[k - 1][0]) ** 2 + (y - pts[k - 1][1]) ** 2) > tol]
-
-
-def _dedupe(poly: NDArray, tol: float = 1e-9) -> NDArray:
-    """Drop vertices that repeat their predecessor (cyclically)."""
-    if len(poly) < 2:
-        return poly
-    return _array(_dedupe_list(np.asarray(poly, dtype=float).tolist(), tol))
 
 
 def _centroid(pts: list) -> NDArray:
