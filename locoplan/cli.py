@@ -12,6 +12,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import json
+import math
 import shutil
 import sys
 import time
@@ -53,11 +54,13 @@ def _summary(res: dict, out: Path, settle_time: float) -> str:
     """The one line plan prints: distance in the walking time (the simulated time less the
     standing settle, the time mean_velocity_mps is over), speed, seed, replan time, speed-up."""
     walking = max(0.0, res["sim_time_s"] - settle_time)
+    p50 = res["planning_ms_p50"]
+    # a trial that ends while the robot settles (a fall at its start) replans never: no median
+    replan = f"replan p50 {p50:.1f} ms" if math.isfinite(p50) else "no replan"
     return (
         f"{res['reason']}: {res['distance_m']:.2f} m in {walking:.1f} s of walking "
         f"({res['mean_velocity_mps']:.3f} m/s), seed {res['seed']}, "
-        f"replan p50 {res['planning_ms_p50']:.1f} ms, {res['real_time_factor']:.1f}x real time "
-        f"-> {out}"
+        f"{replan}, {res['real_time_factor']:.1f}x real time -> {out}"
     )
 
 

@@ -288,3 +288,16 @@ def test_a_report_terminated_says_so_and_exits_143(tmp_path):
     assert r.returncode == 143, r.stderr
     assert r.stderr.strip().splitlines() == [
         "interrupted (SIGTERM): the report is not finished; run the same command again"]
+
+
+def test_summary_says_no_replan_for_a_trial_that_ended_while_settling(tmp_path):
+    # a fall during the standing settle ends a trial before its first replan: no median to print
+    from locoplan.cli import _summary
+
+    res = {"reason": "fell", "distance_m": -0.02, "sim_time_s": 0.4, "mean_velocity_mps": 0.0,
+           "seed": 0, "planning_ms_p50": float("nan"), "real_time_factor": 1.6}
+    line = _summary(res, tmp_path, settle_time=1.0)
+    assert "no replan" in line and "nan" not in line
+    assert "0.0 s of walking" in line  # the walking time is never negative
+    line = _summary({**res, "planning_ms_p50": 41.26}, tmp_path, settle_time=1.0)
+    assert "replan p50 41.3 ms" in line and "no replan" not in line
