@@ -29,8 +29,11 @@ def test_trial_writes_its_files(tmp_path):
     res = json.loads((out / "trial.json").read_text())
     for key in ("success", "reason", "distance_m", "sim_time_s", "mean_velocity_mps",
                 "wall_time_s", "real_time_factor", "planning_ms_p50", "planning_ms_p95", "seed",
-                "foothold_in_hole", "foothold_in_hole_at"):
+                "foothold_in_hole", "foothold_in_hole_at", "plan_violation_max",
+                "infeasible_replans"):
         assert key in res
+    # the nominal planner's plans carry no cost terms: nothing to price (NaN, null in JSON)
+    assert res["plan_violation_max"] is None and res["infeasible_replans"] is None
     assert res["foothold_in_hole"] == 0 and res["foothold_in_hole_at"] == []
     assert res["seed"] == 3 and res["reason"] == "timeout"  # 4 s is too short to reach 3 m
     # the printed time is the walking time, the one mean_velocity_mps is over (no 1 s settle)

@@ -3,7 +3,8 @@ and the generic parts of the report by locoplan/batch/report.py).
 
 One row per grid point (every swept key except ``seed`` and ``planner``) and planner: trials,
 success rate with its 95 % Wilson score interval, speed over the successful trials, counts per
-failure reason, replanning time, real-time factor. Then coupled versus decoupled in the paper's
+failure reason, the median count of replans that chose a plan violating its soft constraints
+(infeasible_replans, planning/rollout.py), replanning time, real-time factor. Then coupled versus decoupled in the paper's
 terms: the difference in success (percentage points) and the ratio of mean speeds.
 """
 
@@ -89,7 +90,9 @@ def summarize(df: pd.DataFrame, grid_keys: list[str]) -> pd.DataFrame:
                 "std_velocity_mps": float(v.std(ddof=1)) if len(v) > 1 else math.nan}
         fails = g.loc[~g["_success"], "_outcome"].value_counts()
         row |= {f"n_{o}": int(fails.get(o, 0)) for o in (*FAILURES, *seen)}
-        for col in ("planning_ms_p50", "planning_ms_p95", "real_time_factor"):
+        # infeasible_replans: its median over the trials (a sweep before it was recorded: nan)
+        for col in ("infeasible_replans", "planning_ms_p50", "planning_ms_p95",
+                    "real_time_factor"):
             row[col] = median(ok[col]) if col in ok else math.nan
         rows.append(row)
     return pd.DataFrame(rows)

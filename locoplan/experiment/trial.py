@@ -38,7 +38,12 @@ from locoplan.perturb.world import (
     error_rng,
 )
 from locoplan.planning.plan import Phase, PhasePlan, PlanState
-from locoplan.planning.rollout import first_support_point, footholds_in_holes
+from locoplan.planning.rollout import (
+    first_support_point,
+    footholds_in_holes,
+    plan_violations,
+    planner_weights,
+)
 from locoplan.scenario import Scenario
 from locoplan.sim.mujoco_sim import Simulation, SimulationDiverged
 
@@ -253,6 +258,8 @@ def run_trial(cfg, out_dir: Path | None = None, scenario: Scenario | None = None
         "hfe_guard_ticks": ex.guarded,  # control ticks the swing's HFE guard lowered the foot
         "stance_guard_ticks": ex.lowered,  # control ticks the trunk was lowered to keep reach
         **footholds_in_holes(hm, plans),  # planned footholds on hole ground (a planning fault)
+        # the chosen plans' soft-constraint violations as the planner priced them
+        **plan_violations(plans, planner_weights(sc.planner)),
         **monitor.summary(),
         **seen.summary(),
         "errors": {

@@ -7,6 +7,8 @@ the surface it stands on, measured on the height map.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -85,6 +87,40 @@ def footholds_in_holes(heightmap, plans: list[PhasePlan]) -> dict[str, Any]:
             "foothold_in_hole_at": np.round(bad[:HOLE_EXAMPLES], 3).tolist()}
 
 
+CONSTRAINT_TERMS = ("holes", "stability", "pendulum", "capture", "region", "reach",
+                    "swing_speed", "clearance", "next_swing")
+"""The soft constraints among the planner's cost terms (configs/planner/coupled.yaml's
+weights): what a plan should not violate, as against what it trades off (durations, step
+length, velocity, energy, terrain cost)."""
+
+INFEASIBLE_COST = 100.0
+"""A chosen plan whose weighted soft-constraint cost exceeds this is counted as infeasible by
+:func:`plan_violations` (our choice: 1 cm of violation at the constraint weight of 10 000 per
+metre, or one tenth of a foothold in a hole; the median plan on paper_stones costs about 8 in
+all). A diagnostic only: it changes no plan and no score."""
+
+
+def plan_violations(plans: list[PhasePlan], weights: Mapping[str, float] | None
+                    ) -> dict[str, float]:
+    """How far the plans chosen at the replans violate their soft constraints, as the planner
+    priced them (each plan's ``info["terms"]`` times ``weights``, the planner's): the largest
+    weighted soft-constraint cost of a chosen plan, ``plan_violation_max``, and the number of
+    replans over :data:`INFEASIBLE_COST`, ``infeasible_replans``. A planner that knowingly
+    executed infeasible plans shows here; one that planned well and fell did not. NaN for a
+    planner whose plans carry no terms (the nominal one) or without replans."""
+    costs = [sum(weights.get(k, 0.0) * p.info["terms"].get(k, 0.0) for k in CONSTRAINT_TERMS)
+             for p in plans if weights is not None and "terms" in p.info]
+    if not costs:
+        return {"plan_violation_max": math.nan, "infeasible_replans": math.nan}
+    return {"plan_violation_max": float(max(costs)),
+            "infeasible_replans": int(sum(c > INFEASIBLE_COST for c in costs))}
+
+
+def planner_weights(planner) -> Mapping[str, float] | None:
+    """The cost terms' weights a planner plans with (its ``params.weights``), or None."""
+    return getattr(getattr(planner, "params", None), "weights", None)
+
+
 def hole_warning(holes: dict[str, Any]) -> str | None:
     """The one stderr line for footholds in holes, or None when there are none."""
     n = holes["foothold_in_hole"]
@@ -111,6 +147,12 @@ def build(cfg):
 def rollout_plans(cfg, max_phases: int = 200) -> tuple[list[PhasePlan], Any]:
     """Replan from the start until the CoM passes the goal (or ``max_phases``); returns the
     plans (one per executed phase) and the cost map."""
+    plans, cm, _ = _rollout(cfg, max_phases)
+    return plans, cm
+
+
+def _rollout(cfg, max_phases: int) -> tuple[list[PhasePlan], Any, Any]:
+    """:func:`rollout_plans`, and the planner that made the plans."""
     robot, hm, cm, planner, gait, _ = build(cfg)
     state = start_state(robot, hm, gait, planner.stability_margin)
     plans: list[PhasePlan] = []
@@ -121,7 +163,7 @@ def rollout_plans(cfg, max_phases: int = 200) -> tuple[list[PhasePlan], Any]:
         state = PlanState(t=state.t, com=state.com, com_vel=state.com_vel, cop=state.cop,
                           feet=state.feet, phase=state.phase, yaw=0.0,
                           lateral_ref=float(hm.start[1]))
-    return plans, cm
+    return plans, cm, planner
 
 
 def rollout(cfg, out_dir: str | Path, max_phases: int = 200) -> dict[str, Any]:
@@ -134,7 +176,7 @@ def rollout(cfg, out_dir: str | Path, max_phases: int = 200) -> dict[str, Any]:
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    plans, cm = rollout_plans(cfg, max_phases)
+    plans, cm, planner = _rollout(cfg, max_phases)
     hm = cm.heightmap
     last = plans[-1].current
     x_end, _, _ = last.end()
@@ -164,6 +206,7 @@ def rollout(cfg, out_dir: str | Path, max_phases: int = 200) -> dict[str, Any]:
         "planning_ms_p95": float(np.percentile(ms, 95)),
         "planning_ms_max": float(ms.max()),
         "min_edge_clearance": float(clear.min()) if len(clear) else None,
+        **plan_violations(plans, planner_weights(planner)),
     }
     rec = write_plan_json(out / "plan.json", plans, {"summary": summary,
                                                      "edge_clearance": clear.tolist()})
