@@ -9,8 +9,8 @@ from locoplan.planning.plan import PhasePlan
 from locoplan.planning.rollout import (
     CONSTRAINT_TERMS,
     INFEASIBLE_COST,
-    planner_weights,
     plan_violations,
+    planner_weights,
     rollout_plans,
 )
 from locoplan.planning.rollout import build as build_scenario

@@ -4,8 +4,9 @@ and the generic parts of the report by locoplan/batch/report.py).
 One row per grid point (every swept key except ``seed`` and ``planner``) and planner: trials,
 success rate with its 95 % Wilson score interval, speed over the successful trials, counts per
 failure reason, the median count of replans that chose a plan violating its soft constraints
-(infeasible_replans, planning/rollout.py), replanning time, real-time factor. Then coupled versus decoupled in the paper's
-terms: the difference in success (percentage points) and the ratio of mean speeds.
+(infeasible_replans, planning/rollout.py), replanning time, real-time factor. Then coupled
+versus decoupled in the paper's terms: the difference in success (percentage points) and the
+ratio of mean speeds.
 """
 
 from __future__ import annotations
