@@ -1,6 +1,6 @@
-"""The CMA-ES wrapper (planning/optimizer.py): seeded, never worse than its start, and its two
-speed-ups (cma's options evaluated once, cma imported without its optional modules) change no
-number."""
+"""The CMA-ES wrapper (planning/optimizer.py): seeded, never worse than its start, and its three
+speed-ups (cma's options evaluated once, cma imported without its optional modules, no archive
+of sent solutions) change no number."""
 
 from __future__ import annotations
 
@@ -60,3 +60,30 @@ def test_cma_is_imported_without_scipy_stats_and_pyplot_which_stay_importable():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False", "False", "0.5", "CMAEvolutionStrategy"]
+
+
+def _rotated_ellipsoid(z):
+    # non-separable and ill-conditioned, with a wall of non-finite values (a diverged rollout)
+    n = z.shape[1]
+    q = np.linalg.qr(np.random.default_rng(0).normal(size=(n, n)))[0]
+    y = (z - 4.0) @ q
+    f = (y**2 * np.logspace(0, 3, n)).sum(axis=1)
+    return np.where(z[:, 0] > 8.0, np.inf, f)
+
+
+@pytest.mark.parametrize(("n", "popsize", "seed"), [(6, 12, 3), (26, 32, 7), (40, 64, 1)])
+def test_no_archive_of_sent_solutions_gives_cmas_own_search(monkeypatch, n, popsize, seed):
+    # ARCHIVE_SENT=True is cma's default path (each candidate's genotype looked up by its
+    # bytes); without the archive tell must rebuild the very same genotypes
+    settings = CMASettings(popsize=popsize, sigma0=1.0, max_iter=25, patience=25, tol_rel=1e-6)
+    z0 = np.full(n, 5.0)
+    stds = np.linspace(0.05, 1.0, n)
+    runs = []
+    for archive in (True, False):
+        monkeypatch.setattr(optimizer, "ARCHIVE_SENT", archive)
+        runs.append(minimize(_rotated_ellipsoid, z0, settings, seed=seed, stds=stds))
+    ref, fast = runs
+    assert ref.iterations == settings.max_iter  # the whole search compared, no early stop
+    np.testing.assert_array_equal(fast.z, ref.z)
+    assert fast.history == ref.history and fast.f == ref.f
+    assert ref.f < 0.25 * ref.history[0][1]  # a search that moved, not two copies of z0

@@ -81,6 +81,32 @@ values, a start skips cma's evaluation of their default expressions (3-4 ms a re
 numbers, tests/test_optimizer.py). Only the seeded sampler and the per-variable steps change."""
 
 
+ARCHIVE_SENT = False
+"""Whether cma keeps its archive of sent solutions (``cma.evolution_strategy.
+archive_sent_solutions``): it maps each candidate ``ask`` returned, by the hash of its bytes,
+back to its genotype for ``tell``. Here the genotype is the candidate itself (no bounds, scaling
+or transformation: cma's GenoPheno is the identity, asserted), so ``tell`` computes the same
+numbers without it; the archive hashed every candidate about five times a generation (86 782
+key calls over the 43 replans of the default plan-only rollout). True: cma's default path, the
+test's reference."""
+
+
+def _strategy(z0: NDArray, sigma0: float, opts: dict):
+    """cma.CMAEvolutionStrategy(z0, sigma0, opts), with the archive of sent solutions as
+    :data:`ARCHIVE_SENT` says (cma reads the module switch when a strategy starts: it is set for
+    that call only, then restored)."""
+    from cma import evolution_strategy as cma_es
+
+    keep = cma_es.archive_sent_solutions
+    cma_es.archive_sent_solutions = ARCHIVE_SENT
+    try:
+        es = cma.CMAEvolutionStrategy(z0, sigma0, opts)
+    finally:
+        cma_es.archive_sent_solutions = keep
+    assert es.gp.isidentity, "the candidates must be the genotypes (see ARCHIVE_SENT)"
+    return es
+
+
 def minimize(
     objective: Callable[[NDArray], NDArray],
     z0: NDArray,
@@ -111,7 +137,7 @@ def minimize(
         opts = {**_EVALUATED_OPTIONS[key], "randn": opts["randn"]}
     if stds is not None:
         opts["CMA_stds"] = list(np.asarray(stds, dtype=float))
-    es = cma.CMAEvolutionStrategy(z0, settings.sigma0, opts)
+    es = _strategy(z0, settings.sigma0, opts)
     if key not in _EVALUATED_OPTIONS:
         _EVALUATED_OPTIONS[key] = {k: v for k, v in es.opts.items()
                                    if k not in ("randn", "CMA_stds")}
@@ -125,15 +151,18 @@ def minimize(
         X = np.asarray(es.ask())
         f = np.asarray(objective(X), dtype=float)
         f = np.where(np.isfinite(f), f, NONFINITE_COST)  # a diverged rollout ranks last
+        i = int(np.argmin(f))
+        cand = X[i].copy()  # before tell, which takes the rows themselves as the genotypes
         try:
-            es.tell(list(X), f.tolist())
+            # without the archive, check_points=False: no repair of the candidates it finds
+            # in no archive (all), as the archive returned each genotype unrepaired
+            es.tell(list(X), f.tolist(), check_points=None if ARCHIVE_SENT else False)
         except (AssertionError, FloatingPointError, np.linalg.LinAlgError):
             break  # cma's covariance degenerated (its own asserts): keep the best so far
         it += 1
         evals += len(X)
-        i = int(np.argmin(f))
         if f[i] < best_f:
-            best_f, best_z = float(f[i]), X[i].copy()
+            best_f, best_z = float(f[i]), cand
         history.append((evals, best_f))
         if best_f < stall_ref - settings.tol_rel * max(abs(stall_ref), 1e-9):
             stall_ref, stall_it = best_f, it
