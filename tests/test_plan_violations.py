@@ -53,7 +53,7 @@ def test_flat_ground_plans_are_feasible_and_a_20cm_hurdle_is_not():
     flat = plan_violations(plans, weights)
     assert flat["infeasible_replans"] == 0 and flat["plan_violation_max"] < INFEASIBLE_COST
     # a 20 cm bar: from the first cycle before it on, the planner finds no plan within the
-    # legs' reach and clearance (README 'Hard terrain'); the record says so
+    # legs' reach and clearance (README 'Results', the hurdle's geometry); the record says so
     cfg = compose_config(["terrain=hurdle", "terrain.height=0.20"])
     plans, _ = rollout_plans(cfg, max_phases=12)
     bar = plan_violations(plans, planner_weights(build_scenario(cfg)[3]))
