@@ -44,6 +44,7 @@ def _import_cma():
 
 
 cma = _import_cma()
+cma_es = cma.evolution_strategy  # its module switch archive_sent_solutions (see ARCHIVE_SENT)
 
 NONFINITE_COST = 1e30
 """Objective value given to a candidate whose cost is NaN or infinite."""
@@ -95,8 +96,6 @@ def _strategy(z0: NDArray, sigma0: float, opts: dict):
     """cma.CMAEvolutionStrategy(z0, sigma0, opts), with the archive of sent solutions as
     :data:`ARCHIVE_SENT` says (cma reads the module switch when a strategy starts: it is set for
     that call only, then restored)."""
-    from cma import evolution_strategy as cma_es
-
     keep = cma_es.archive_sent_solutions
     cma_es.archive_sent_solutions = ARCHIVE_SENT
     try:

@@ -105,9 +105,10 @@ def plan_violations(plans: list[PhasePlan], weights: Mapping[str, float] | None
     """How far the plans chosen at the replans violate their soft constraints, as the planner
     priced them (each plan's ``info["terms"]`` times ``weights``, the planner's): the largest
     weighted soft-constraint cost of a chosen plan, ``plan_violation_max``, and the number of
-    replans over :data:`INFEASIBLE_COST`, ``infeasible_replans``. A planner that knowingly
-    executed infeasible plans shows here; one that planned well and fell did not. NaN for a
-    planner whose plans carry no terms (the nominal one) or without replans."""
+    replans over :data:`INFEASIBLE_COST`, ``infeasible_replans``. The terms cover the whole
+    horizon, phases replanned before they run included, so a trial that succeeds can have many
+    (README.md, trial.json's fields). NaN for a planner whose plans carry no terms (the nominal
+    one) or without replans."""
     costs = [sum(weights.get(k, 0.0) * p.info["terms"].get(k, 0.0) for k in CONSTRAINT_TERMS)
              for p in plans if weights is not None and "terms" in p.info]
     if not costs:

@@ -50,7 +50,12 @@ def bilinear_numpy(grid: np.ndarray, origin: tuple[float, float], resolution: fl
 @njit(cache=True)
 def _bilinear_points(g, x0, y0, res, xs, ys, out):
     """out[k] = the bilinear blend of g at (xs[k], ys[k]): grid_cell's clamps and
-    bilinear_numpy's blend, the same operations in the same order, point by point."""
+    bilinear_numpy's blend, the same operations in the same order, point by point.
+
+    planning/kernel.py's _stencil and _blend_at are the same lines inside the objective. They are
+    not shared across the two files on purpose: numba's on-disk cache checks only the source file
+    of the function it caches, so a kernel inlining a helper from here would keep stale compiled
+    code after an edit of this file."""
     ny, nx = g.shape
     for k in range(xs.size):
         if math.isnan(xs[k]) or math.isnan(ys[k]):
